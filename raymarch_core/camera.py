@@ -1,0 +1,65 @@
+"""Lesson 1, part 1: one ray per pixel.
+
+Pixel (i, j), i from the left and j from the top, is sampled at its centre:
+
+    forward = normalize(target - position)
+    right   = normalize(cross(forward, up))
+    true_up = cross(right, forward)
+    h       = tan(fov / 2),   aspect = width / height
+    x = (2 (i + 0.5) / width - 1) * aspect * h
+    y = (1 - 2 (j + 0.5) / height) * h
+    direction = normalize(x right + y true_up + forward)
+
+All three back-ends use exactly this rule, so they shoot the same rays.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import radians, tan
+
+from .vec import Vec3, add, cross, length, normalize, scale, sub
+
+PARALLEL_TOLERANCE = 1e-9
+
+
+def fallback_up(forward: Vec3) -> Vec3:
+    """The up vector used when the given one is parallel to forward:
+    +Y, or -Z when forward itself points along the Y axis."""
+    if length(cross(forward, (0.0, 1.0, 0.0))) > PARALLEL_TOLERANCE:
+        return (0.0, 1.0, 0.0)
+    return (0.0, 0.0, -1.0)
+
+
+def is_parallel(forward: Vec3, up: Vec3) -> bool:
+    return length(cross(forward, normalize(up))) <= PARALLEL_TOLERANCE
+
+
+@dataclass(frozen=True)
+class View:
+    """The camera frame for one image size."""
+
+    origin: Vec3
+    forward: Vec3
+    right: Vec3
+    true_up: Vec3
+    h: float
+    aspect: float
+    width: int
+    height: int
+
+    def ray(self, i: int, j: int) -> tuple[Vec3, Vec3]:
+        """The primary ray (origin, unit direction) through the centre of pixel (i, j)."""
+        x = (2.0 * (i + 0.5) / self.width - 1.0) * self.aspect * self.h
+        y = (1.0 - 2.0 * (j + 0.5) / self.height) * self.h
+        direction = add(add(scale(self.right, x), scale(self.true_up, y)), self.forward)
+        return self.origin, normalize(direction)
+
+
+def make_view(position: Vec3, target: Vec3, up: Vec3, fov: float, width: int, height: int) -> View:
+    forward = normalize(sub(target, position))
+    if is_parallel(forward, up):
+        up = fallback_up(forward)
+    right = normalize(cross(forward, up))
+    true_up = cross(right, forward)
+    return View(position, forward, right, true_up, tan(radians(fov) / 2.0), width / height, width, height)

@@ -1,0 +1,219 @@
+"""The ``raymarch`` command.
+
+    raymarch                      render the lesson scenes into out/ (the default job)
+    raymarch render SCENE -o OUT  render one scene to PNG or EXR
+    raymarch check SCENE          validate a scene and summarise it
+
+Exit codes: 0 done, 1 failed a check, 2 bad input (nothing written), 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+import tomllib
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+from .schema import SceneError
+
+BAD_INPUT = 2
+INTERRUPTED = 130
+
+
+class UsageError(Exception):
+    """Bad command-line input: reported in one line, exit code 2."""
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except (SceneError, UsageError) as err:
+        print(f"raymarch: error: {err}", file=sys.stderr)
+        return BAD_INPUT
+    except KeyboardInterrupt:
+        print("\nraymarch: interrupted; nothing was written", file=sys.stderr)
+        return INTERRUPTED
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="raymarch",
+        description="A ray-marching workbook: sphere tracing signed distance functions, lesson by lesson.",
+        epilog="With no command, renders the lesson scenes into out/.",
+    )
+    parser.set_defaults(run=run_default, out="out", workers=None, size=None)
+    sub = parser.add_subparsers(title="commands", metavar="COMMAND")
+
+    render = sub.add_parser("render", help="render a scene to PNG or EXR",
+                            description="Render SCENE with the reference marcher.")
+    render.add_argument("scene", help="scene file (.toml)")
+    render.add_argument("-o", "--output", required=True, help="output image, .png (sRGB) or .exr (float)")
+    add_render_options(render)
+    render.set_defaults(run=run_render)
+
+    check = sub.add_parser("check", help="validate a scene and summarise it")
+    check.add_argument("scene", help="scene file (.toml)")
+    check.set_defaults(run=run_check)
+
+    lessons = sub.add_parser("lessons", help="render the lesson scenes (the default job)")
+    lessons.add_argument("-o", "--out", default="out", help="output folder (default: out)")
+    lessons.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    lessons.add_argument("--size", metavar="WxH", help="render every scene at this size instead of its own")
+    lessons.set_defaults(run=run_default)
+    return parser
+
+
+def add_render_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--size", metavar="WxH", help="image size, overriding render.width and render.height")
+    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a render or camera key, e.g. --set render.shading=normals (repeatable)")
+    parser.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="show a progress bar (default: when stderr is a terminal)")
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise UsageError(f"--size {text}: expected WIDTHxHEIGHT, e.g. 64x48") from None
+    if w < 1 or h < 1:
+        raise UsageError(f"--size {text}: expected positive width and height")
+    return w, h
+
+
+def parse_overrides(items: list[str], size: str | None) -> dict[str, Any]:
+    """--set KEY=VALUE: VALUE is read as a TOML value, or as a bare string."""
+    overrides: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            raise UsageError(f"--set {item}: expected KEY=VALUE, e.g. render.max_steps=64")
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text
+        overrides[key.strip()] = value
+    if size:
+        overrides["render.width"], overrides["render.height"] = parse_size(size)
+    return overrides
+
+
+def load(path: str, overrides: dict[str, Any] | None = None):
+    from .scene import load_scene
+
+    scene = load_scene(path, overrides)
+    for warning in scene.warnings:
+        print(f"raymarch: warning: {path}: {warning}", file=sys.stderr)
+    return scene
+
+
+def run_render(args: argparse.Namespace) -> int:
+    from .image import ImageError, check_output_path, write_frame
+
+    overrides = parse_overrides(args.overrides, args.size)
+    scene = load(args.scene, overrides)
+    try:
+        check_output_path(args.output)
+    except ImageError as err:
+        raise UsageError(str(err)) from None
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers {args.workers}: expected at least 1")
+    frame, seconds = render_timed(scene, args.workers, args.progress, label=Path(args.scene).name)
+    write_frame(frame, args.output)
+    pixels = frame.width * frame.height
+    print(f"{args.output}: {frame.width}x{frame.height} in {seconds:.2f} s ({pixels / seconds:,.0f} px/s)")
+    return 0
+
+
+def render_timed(scene, workers: int | None, progress: bool | None, label: str):
+    from .progress import ProgressBar
+    from .render import render
+
+    show = sys.stderr.isatty() if progress is None else progress
+    bar = ProgressBar(label) if show else None
+    start = time.perf_counter()
+    try:
+        frame = render(scene, workers, bar)
+    finally:
+        if bar:
+            bar.close()
+    return frame, time.perf_counter() - start
+
+
+def run_check(args: argparse.Namespace) -> int:
+    scene = load(args.scene)
+    print(summary(scene))
+    return 0
+
+
+def summary(scene) -> str:
+    cam, r = scene.camera, scene.render
+    eps = f"{r.epsilon:g} ({'relative: epsilon * t' if r.relative_epsilon else 'absolute'})"
+    lines = [
+        f"{scene.source}: valid, format 1",
+        f"camera     {_v(cam.position)} -> {_v(cam.target)}, up {_v(cam.up)}, fov {cam.fov:g}",
+        f"image      {r.width}x{r.height}, background {_v(r.background)}",
+        f"shading    {r.shading}, shadows {r.shadows}"
+        + (f" (k = {r.soft_shadow_k:g})" if r.shadows == "soft" else "")
+        + f", max_bounces {r.max_bounces}",
+        f"march      max_steps {r.max_steps}, epsilon {eps}, max_distance {r.max_distance:g}, "
+        f"normal_epsilon {r.normal_epsilon:g}",
+    ]
+    for k, light in enumerate(scene.lights):
+        where = f"direction {_v(light.direction)}" if light.type == "directional" else f"at {_v(light.position)}"
+        lines.append(f"light {k}    {light.type} {where}, colour {_v(light.color)}, intensity {light.intensity:g}")
+    if not scene.lights:
+        lines.append("lights     none (lit surfaces show only their ambient term)")
+    lines.append("materials  " + ", ".join(m.name for m in scene.materials))
+    counts = Counter(node.type_name for node in scene.nodes())
+    lines.append(f"objects    {len(scene.objects)} top-level, {sum(counts.values())} nodes: "
+                 + ", ".join(f"{n} x{c}" for n, c in counts.items()))
+    return "\n".join(lines)
+
+
+def _v(v) -> str:
+    return "(" + ", ".join(f"{x:g}" for x in v) + ")"
+
+
+def project_root() -> Path:
+    return Path(__file__).resolve().parent.parent
+
+
+def lesson_scenes() -> list[Path]:
+    """The lesson scenes, in lesson order: scenes/lesson1/*.toml, then lesson2, ..."""
+    base = project_root() / "scenes"
+    return sorted(base.glob("lesson*/*.toml"))
+
+
+def run_default(args: argparse.Namespace) -> int:
+    from .image import write_frame
+
+    out = Path(args.out)
+    scenes = lesson_scenes()
+    if not scenes:
+        raise UsageError(f"no lesson scenes found under {project_root() / 'scenes'}")
+    print(f"Rendering {len(scenes)} lesson scenes with the reference marcher into {out}/")
+    print(f"{'scene':<36} {'size':>9} {'time':>8} {'px/s':>9}")
+    total = 0.0
+    overrides = parse_overrides([], args.size)
+    for path in scenes:
+        scene = load(str(path), overrides)
+        frame, seconds = render_timed(scene, args.workers, None, label=path.stem)
+        target = out / path.parent.name / (path.stem + ".png")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        write_frame(frame, target)
+        total += seconds
+        name = f"{path.parent.name}/{path.stem}"
+        rate = frame.width * frame.height / seconds
+        print(f"{name:<36} {frame.width:>4}x{frame.height:<4} {seconds:>7.2f}s {rate:>9,.0f}")
+    print(f"{'total':<36} {'':>9} {total:>7.2f}s")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

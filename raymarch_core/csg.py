@@ -1,0 +1,160 @@
+"""Lesson 5: union, intersection and difference.
+
+With SDFs, constructive solid geometry is arithmetic on distances:
+
+    union(a, b)        = min(a, b)       the points inside either
+    intersection(a, b) = max(a, b)       the points inside both
+    difference(a, b)   = max(a, -b)      inside a and outside b
+
+These are exact outside the result and *bounds* inside it (and for intersection
+and difference, a bound outside too): never more than the true distance, so the
+march stays safe.  A node with more than two children folds them from the left.
+
+The smooth variants (``smooth = k``) are Inigo Quilez's polynomial smooth min
+with blend radius k, and smooth max(a, b) = -smin(-a, -b):
+
+    h = max(k - |a - b|, 0) / k
+    smin(a, b) = min(a, b) - h^2 k / 4
+
+Materials: a CSG node with a ``material`` colours its whole result.  Otherwise
+the surface takes the material of the child whose distance decides the value:
+the nearest for union, the farthest for intersection, and for difference the
+first child, or, on a cut face, the child that carved it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+from .nodes import CHILDREN, SDF, Node, register
+from .schema import non_negative
+
+
+def union(a: float, b: float) -> float:
+    return a if a < b else b
+
+
+def intersection(a: float, b: float) -> float:
+    return a if a > b else b
+
+
+def difference(a: float, b: float) -> float:
+    return a if a > -b else -b
+
+
+def smooth_union(a: float, b: float, k: float) -> float:
+    h = k - abs(a - b)
+    h = h / k if h > 0.0 else 0.0
+    return (a if a < b else b) - h * h * k * 0.25
+
+
+def smooth_intersection(a: float, b: float, k: float) -> float:
+    return -smooth_union(-a, -b, k)
+
+
+def smooth_difference(a: float, b: float, k: float) -> float:
+    return -smooth_union(-a, b, k)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Operator(Node):
+    """A CSG node: ``children`` (at least two) and an optional smooth radius."""
+
+    KEYS: ClassVar = {"children": CHILDREN, "smooth": non_negative}
+    smooth: float = 0.0
+
+    signs: ClassVar = (1.0, 1.0, 1.0)
+    """op(a, b) = sr * smin(sa * a, sb * b): union (1, 1, 1), intersection (-1, -1, -1),
+    difference (-1, 1, -1)."""
+
+    def distance(self, children: tuple[SDF, ...]) -> SDF:
+        """Fold the children from the left: op(op(op(a, b), c), ...)."""
+        f = children[0]
+        for g in children[1:]:
+            f = self._smooth_pair(f, g) if self.smooth > 0.0 else self._sharp_pair(f, g)
+        return f
+
+    def _smooth_pair(self, f: SDF, g: SDF) -> SDF:
+        """smin inlined, with the signs that make it smax (see ``signs``)."""
+        sa, sb, sr = self.signs
+        k = self.smooth
+        quarter_over_k = 0.25 / k
+
+        def smooth_pair(x: float, y: float, z: float) -> float:
+            a = sa * f(x, y, z)
+            b = sb * g(x, y, z)
+            h = k - abs(a - b)
+            m = a if a < b else b
+            if h > 0.0:
+                m -= h * h * quarter_over_k
+            return sr * m
+
+        return smooth_pair
+
+    def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
+        raise NotImplementedError
+
+    def decider(self, values: list[float]) -> int:
+        """Which child's distance gives the value here (for its material)."""
+        raise NotImplementedError
+
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Union(Operator):
+    """min of the children (smooth: smin)."""
+
+    type_name: ClassVar[str] = "union"
+
+    def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
+        def union_pair(x: float, y: float, z: float) -> float:
+            a = f(x, y, z)
+            b = g(x, y, z)
+            return a if a < b else b
+
+        return union_pair
+
+    def decider(self, values: list[float]) -> int:
+        return min(range(len(values)), key=values.__getitem__)
+
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Intersection(Operator):
+    """max of the children (smooth: smax)."""
+
+    type_name: ClassVar[str] = "intersection"
+    signs: ClassVar = (-1.0, -1.0, -1.0)
+
+    def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
+        def intersection_pair(x: float, y: float, z: float) -> float:
+            a = f(x, y, z)
+            b = g(x, y, z)
+            return a if a > b else b
+
+        return intersection_pair
+
+    def decider(self, values: list[float]) -> int:
+        return max(range(len(values)), key=values.__getitem__)
+
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Difference(Operator):
+    """The first child minus the others: max(a, -b), folded left (smooth: smax(a, -b))."""
+
+    type_name: ClassVar[str] = "difference"
+    signs: ClassVar = (-1.0, 1.0, -1.0)
+
+    def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
+        def difference_pair(x: float, y: float, z: float) -> float:
+            a = f(x, y, z)
+            b = -g(x, y, z)
+            return a if a > b else b
+
+        return difference_pair
+
+    def decider(self, values: list[float]) -> int:
+        signed = [values[0]] + [-v for v in values[1:]]
+        return max(range(len(signed)), key=signed.__getitem__)

@@ -1,0 +1,121 @@
+"""Image files, through OpenImageIO: PNG (8-bit sRGB) and EXR (float, linear).
+
+This module needs the ``images`` extra (OpenImageIO and numpy); the marcher
+itself does not, so it is imported only when a file is read or written.
+
+Files are written to a temporary name beside the target and renamed into place,
+so an interrupted or failed write never leaves a half-written image.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # pragma: no cover
+    import numpy as np
+
+    from .render import Frame
+
+FORMATS = (".png", ".exr")
+
+
+class ImageError(RuntimeError):
+    pass
+
+
+def _oiio():
+    try:
+        import OpenImageIO as oiio  # noqa: N813 - the name its documentation uses
+    except ImportError as err:  # pragma: no cover - depends on the environment
+        raise ImageError(
+            "writing images needs OpenImageIO: pip install 'raymarch-workbook[images]' "
+            f"(import failed: {err})") from None
+    return oiio
+
+
+def frame_array(frame: Frame) -> np.ndarray:
+    """The frame as a (height, width, 6) float64 array, top row first."""
+    import numpy as np
+
+    return np.frombuffer(frame.data, dtype=np.float64).reshape(frame.height, frame.width, 6)
+
+
+def srgb_encode(linear: np.ndarray) -> np.ndarray:
+    """Linear [0, 1] -> 8-bit sRGB (IEC 61966-2-1), clamped first."""
+    import numpy as np
+
+    c = np.clip(linear, 0.0, 1.0)
+    encoded = np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1.0 / 2.4) - 0.055)
+    return np.round(encoded * 255.0).astype(np.uint8)
+
+
+def srgb_decode(encoded: np.ndarray) -> np.ndarray:
+    """8-bit sRGB -> linear floats, the inverse of :func:`srgb_encode`."""
+    import numpy as np
+
+    c = encoded.astype(np.float64) / 255.0
+    return np.where(c <= 0.04045, c / 12.92, np.power((c + 0.055) / 1.055, 2.4))
+
+
+def check_output_path(path: str | Path) -> Path:
+    """Refuse an output path we cannot write, before any rendering starts."""
+    path = Path(path)
+    if path.suffix.lower() not in FORMATS:
+        raise ImageError(f"{path}: expected an output file ending in .png or .exr")
+    if not path.parent.is_dir():
+        raise ImageError(f"{path}: the folder {path.parent} does not exist")
+    return path
+
+
+def write_frame(frame: Frame, path: str | Path) -> Path:
+    """PNG: sRGB-encoded RGB.  EXR: float R G B A Z steps, linear."""
+    path = check_output_path(path)
+    pixels = frame_array(frame)
+    if path.suffix.lower() == ".png":
+        return write_pixels(srgb_encode(pixels[:, :, :3]), path, ("R", "G", "B"))
+    import numpy as np
+
+    from .render import CHANNELS
+
+    return write_pixels(pixels.astype(np.float32), path, CHANNELS)
+
+
+def write_pixels(pixels: np.ndarray, path: str | Path, channels: tuple[str, ...]) -> Path:
+    """Write an (h, w, c) uint8 or float32 array atomically."""
+    oiio = _oiio()
+    path = Path(path)
+    height, width, nchannels = pixels.shape
+    kind = oiio.UINT8 if pixels.dtype.name == "uint8" else oiio.FLOAT
+    spec = oiio.ImageSpec(width, height, nchannels, kind)
+    spec.channelnames = tuple(channels)
+    if path.suffix.lower() == ".exr":
+        spec.attribute("compression", "zip")
+    temporary = path.with_name(f".{path.stem}.partial-{os.getpid()}{path.suffix}")
+    out = oiio.ImageOutput.create(str(temporary))
+    if out is None:
+        raise ImageError(f"{path}: OpenImageIO cannot write this format: {oiio.geterror()}")
+    try:
+        if not out.open(str(temporary), spec) or not out.write_image(pixels):
+            raise ImageError(f"{path}: {out.geterror()}")
+        out.close()
+        os.replace(temporary, path)
+    finally:
+        if temporary.exists():
+            temporary.unlink()
+    return path
+
+
+def read_image(path: str | Path) -> tuple[np.ndarray, tuple[str, ...]]:
+    """(pixels as an (h, w, c) array in the file's own type, channel names)."""
+    oiio = _oiio()
+    image = oiio.ImageInput.open(str(path))
+    if image is None:
+        raise ImageError(f"{path}: {oiio.geterror()}")
+    try:
+        spec = image.spec()
+        pixels = image.read_image(spec.format)
+        return pixels.reshape(spec.height, spec.width, spec.nchannels), tuple(spec.channelnames)
+    finally:
+        image.close()

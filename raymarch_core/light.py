@@ -1,0 +1,166 @@
+"""Lesson 3: normals, lighting and shadows.
+
+**The normal** is the gradient of the SDF, estimated by central differences with
+step h = normal_epsilon (the seed's formula):
+
+    n = normalize( f(p + h x) - f(p - h x),
+                   f(p + h y) - f(p - h y),
+                   f(p + h z) - f(p - h z) )
+
+Where the gradient vanishes (a cusp, the middle of a symmetric CSG seam), the
+difference is the zero vector; we then use -direction, a normal facing the eye,
+rather than divide by zero.
+
+**The shading model**, term by term and in this order (the GLSL mirrors it):
+
+    colour = ambient * albedo
+    for each light, in the scene's order:
+        l     = unit vector from p toward the light
+        n.l   = dot(n, l);  lights with n.l <= 0 add nothing (and cast no shadow ray)
+        S     = shadow factor in [0, 1]: 1 for shadows = "none"
+        h     = normalize(l + v), v = -direction (Blinn's half vector)
+        spec  = specular * max(n.h, 0) ^ shininess       (0 when l + v = 0)
+        colour += S * intensity * light_colour * (diffuse * albedo * n.l + spec)
+
+Point lights do not fall off with distance; directional lights shine along their
+``direction``.  There is no clamping here; the image writer clamps to [0, 1].
+
+**Shadows** march from the surface toward the light.  To avoid shadow acne (the
+surface shadowing itself because p lies a hair inside or beside it), the shadow
+ray starts at p + delta n, a distance delta along l, with
+delta = 4 max(epsilon_at_hit, normal_epsilon), and calls a sample occluded
+when f < delta / 4.  A hard shadow is 0 or 1.  A soft shadow keeps the
+narrowest escape seen, k f(x) / t, which is the cone half-angle the ray
+passed (Quilez's penumbra): S = min(1, min over steps of k f / t).
+A shadow ray that runs out of steps counts as lit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from math import sqrt
+
+from .nodes import SDF
+from .scene import Light
+from .vec import Vec3, dot, length, normalize, sub
+
+Shadow = Callable[[Vec3, Vec3, float, float], float]
+"""shadow(origin, l, t_max, delta) -> S in [0, 1]."""
+
+
+def estimate_normal(sdf: SDF, p: Vec3, h: float, fallback: Vec3) -> Vec3:
+    """Central-difference gradient of the SDF, normalised; ``fallback`` where it is zero."""
+    x, y, z = p
+    gx = sdf(x + h, y, z) - sdf(x - h, y, z)
+    gy = sdf(x, y + h, z) - sdf(x, y - h, z)
+    gz = sdf(x, y, z + h) - sdf(x, y, z - h)
+    g = sqrt(gx * gx + gy * gy + gz * gz)
+    if g == 0.0:
+        return fallback
+    return (gx / g, gy / g, gz / g)
+
+
+def lambert(n: Vec3, l: Vec3) -> float:
+    """Diffuse reflection: the cosine of the angle of incidence, n . l."""
+    return dot(n, l)
+
+
+def blinn_phong(n: Vec3, l: Vec3, v: Vec3, shininess: float) -> float:
+    """Specular highlight: max(n . h, 0) ^ shininess with h = normalize(l + v)."""
+    half = (l[0] + v[0], l[1] + v[1], l[2] + v[2])
+    if length(half) == 0.0:
+        return 0.0
+    return max(dot(n, normalize(half)), 0.0) ** shininess
+
+
+def toward_light(light: Light, p: Vec3, max_distance: float) -> tuple[Vec3, float]:
+    """(unit vector from p toward the light, how far the shadow ray must go)."""
+    if light.type == "directional":
+        d = light.direction
+        return (-d[0], -d[1], -d[2]), max_distance
+    offset = sub(light.position, p)
+    distance = length(offset)
+    if distance == 0.0:
+        return (0.0, 0.0, 0.0), 0.0
+    return normalize(offset), distance
+
+
+def hard_shadow(sdf: SDF, max_steps: int) -> Shadow:
+    def shadow(origin: Vec3, l: Vec3, t_max: float, delta: float) -> float:
+        ox, oy, oz = origin
+        lx, ly, lz = l
+        hit = 0.25 * delta
+        t = delta
+        for _ in range(max_steps):
+            if t >= t_max:
+                return 1.0
+            d = sdf(ox + t * lx, oy + t * ly, oz + t * lz)
+            if d < hit:
+                return 0.0
+            t += d
+        return 1.0
+
+    return shadow
+
+
+def soft_shadow(sdf: SDF, max_steps: int, k: float) -> Shadow:
+    def shadow(origin: Vec3, l: Vec3, t_max: float, delta: float) -> float:
+        ox, oy, oz = origin
+        lx, ly, lz = l
+        hit = 0.25 * delta
+        t = delta
+        s = 1.0
+        for _ in range(max_steps):
+            if t >= t_max:
+                break
+            d = sdf(ox + t * lx, oy + t * ly, oz + t * lz)
+            if d < hit:
+                return 0.0
+            penumbra = k * d / t
+            if penumbra < s:
+                s = penumbra
+            t += d
+        return s
+
+    return shadow
+
+
+def no_shadow(origin: Vec3, l: Vec3, t_max: float, delta: float) -> float:
+    return 1.0
+
+
+def surface_offset(epsilon_at_hit: float, normal_epsilon: float) -> float:
+    """delta: how far secondary rays start from the surface (see the module text)."""
+    return 4.0 * max(epsilon_at_hit, normal_epsilon)
+
+
+def lit(
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+    albedo: Vec3,
+    ambient: float,
+    diffuse: float,
+    specular: float,
+    shininess: float,
+    lights: tuple[Light, ...],
+    shadow: Shadow,
+    delta: float,
+    max_distance: float,
+) -> Vec3:
+    """The shading model of the module text, for one surface point."""
+    r, g, b = ambient * albedo[0], ambient * albedo[1], ambient * albedo[2]
+    origin = (p[0] + delta * n[0], p[1] + delta * n[1], p[2] + delta * n[2])
+    for light in lights:
+        l, t_max = toward_light(light, p, max_distance)
+        n_dot_l = lambert(n, l)
+        if n_dot_l <= 0.0:
+            continue
+        s = shadow(origin, l, t_max, delta)
+        spec = specular * blinn_phong(n, l, v, shininess) if specular > 0.0 else 0.0
+        w = s * light.intensity
+        c = light.color
+        r += w * c[0] * (diffuse * albedo[0] * n_dot_l + spec)
+        g += w * c[1] * (diffuse * albedo[1] * n_dot_l + spec)
+        b += w * c[2] * (diffuse * albedo[2] * n_dot_l + spec)
+    return (r, g, b)

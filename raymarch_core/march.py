@@ -1,0 +1,53 @@
+"""Lesson 1, part 2: sphere tracing, the seed's loop.
+
+An SDF promises that no surface is nearer than f(p).  So from the eye we step
+along the ray by exactly that much, again and again:
+
+    t = 0
+    repeat max_steps times:
+        d = f(eye + t * direction)
+        if d < epsilon:        hit: the surface is at t
+        t = t + d
+        if t >= max_distance:  miss: gone too far
+    out of steps: treated as a miss
+
+``epsilon`` is absolute, or with ``relative_epsilon`` it grows with the distance
+travelled (epsilon * t): far surfaces cover less of a pixel, so they need less
+precision.
+"""
+
+from __future__ import annotations
+
+from .nodes import SDF
+
+HIT, MISS, OUT_OF_STEPS = 0, 1, 2
+
+
+def march(
+    sdf: SDF,
+    origin: tuple[float, float, float],
+    direction: tuple[float, float, float],
+    max_steps: int,
+    epsilon: float,
+    max_distance: float,
+    relative: bool = False,
+    t_before: float = 0.0,
+) -> tuple[float, int, int]:
+    """March one ray.  Returns (t, steps taken, HIT | MISS | OUT_OF_STEPS).
+
+    ``t_before`` is the path length before this ray's origin (for a mirror
+    bounce), so that a relative epsilon keeps growing along the whole path.
+    """
+    ox, oy, oz = origin
+    dx, dy, dz = direction
+    t = 0.0
+    threshold = epsilon * t_before if relative else epsilon
+    grow = epsilon if relative else 0.0  # threshold = epsilon * (t_before + t) when relative
+    for step in range(1, max_steps + 1):
+        d = sdf(ox + t * dx, oy + t * dy, oz + t * dz)
+        if d < threshold + grow * t:
+            return t, step, HIT
+        t += d
+        if t >= max_distance:
+            return t, step, MISS
+    return t, max_steps, OUT_OF_STEPS

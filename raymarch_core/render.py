@@ -1,0 +1,223 @@
+"""The reference renderer: every lesson put together, one pixel at a time.
+
+``make_shader(scene)`` compiles the scene and returns ray -> (R, G, B, A, Z, steps),
+keeping only what the scene's shading needs: no normals for mask/depth/steps,
+no materials for mask/depth/steps/normals, no shadow rays without lights or
+with shadows = "none", no mirror loop without a reflective material.
+``render(scene)`` runs it on every pixel, in parallel tiles of rows.
+
+The debug shadings (all take the background on a miss, except "steps"):
+
+    mask     1 where the primary ray hits
+    depth    focus / (focus + t), focus = |target - position|: 1 at the eye, 1/2 at the target
+    steps    steps / max_steps, on hits and misses alike
+    flat     the material's colour
+    normals  (n + 1) / 2
+    lit      lesson 3's model, with lesson 4's mirrors
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from array import array
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from math import inf
+
+from .camera import View, make_view
+from .compile import compile_distance, compile_material, scene_root
+from .light import estimate_normal, hard_shadow, lit, no_shadow, soft_shadow, surface_offset
+from .march import HIT, march
+from .nodes import SDF
+from .reflect import follow_mirrors
+from .scene import Scene
+from .vec import Vec3, length, sub
+
+CHANNELS = ("R", "G", "B", "A", "Z", "steps")
+Shader = Callable[[Vec3, Vec3], tuple[float, float, float, float, float, float]]
+HitColour = Callable[[Vec3, Vec3, float, int], Vec3]
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A rendered image: 6 floats a pixel (CHANNELS), rows from the top, linear RGB."""
+
+    width: int
+    height: int
+    data: array
+
+    def pixel(self, i: int, j: int) -> tuple[float, ...]:
+        k = (j * self.width + i) * len(CHANNELS)
+        return tuple(self.data[k : k + len(CHANNELS)])
+
+    def channel(self, name: str) -> list[float]:
+        c = CHANNELS.index(name)
+        return list(self.data[c :: len(CHANNELS)])
+
+
+def view_of(scene: Scene) -> View:
+    cam, r = scene.camera, scene.render
+    return make_view(cam.position, cam.target, cam.up, cam.fov, r.width, r.height)
+
+
+def make_shader(scene: Scene) -> Shader:
+    r = scene.render
+    sdf = compile_distance(scene_root(scene))
+    steps_mode = r.shading == "steps"
+    colour_of_hit = _hit_colour(scene, sdf)
+    bg = r.background
+
+    def shader(origin: Vec3, d: Vec3) -> tuple[float, float, float, float, float, float]:
+        t, steps, status = march(sdf, origin, d, r.max_steps, r.epsilon, r.max_distance, r.relative_epsilon)
+        if status != HIT:
+            if steps_mode:
+                v = steps / r.max_steps
+                return (v, v, v, 0.0, inf, float(steps))
+            return (bg[0], bg[1], bg[2], 0.0, inf, float(steps))
+        c = colour_of_hit(origin, d, t, steps)
+        return (c[0], c[1], c[2], 1.0, t, float(steps))
+
+    return shader
+
+
+def _point(origin: Vec3, d: Vec3, t: float) -> Vec3:
+    return (origin[0] + t * d[0], origin[1] + t * d[1], origin[2] + t * d[2])
+
+
+def _hit_colour(scene: Scene, sdf: SDF) -> HitColour:
+    r = scene.render
+    if r.shading == "mask":
+        return lambda o, d, t, steps: (1.0, 1.0, 1.0)
+    if r.shading == "depth":
+        focus = length(sub(scene.camera.target, scene.camera.position))
+
+        def depth(o: Vec3, d: Vec3, t: float, steps: int) -> Vec3:
+            v = focus / (focus + t)
+            return (v, v, v)
+
+        return depth
+    if r.shading == "steps":
+
+        def steps_grey(o: Vec3, d: Vec3, t: float, steps: int) -> Vec3:
+            v = steps / r.max_steps
+            return (v, v, v)
+
+        return steps_grey
+    if r.shading == "flat":
+        material_at = compile_material(scene_root(scene), scene)
+        colours = [m.color for m in scene.materials]
+        return lambda o, d, t, steps: colours[material_at(*_point(o, d, t))]
+    if r.shading == "normals":
+
+        def normal_colour(o: Vec3, d: Vec3, t: float, steps: int) -> Vec3:
+            n = estimate_normal(sdf, _point(o, d, t), r.normal_epsilon, (-d[0], -d[1], -d[2]))
+            return (0.5 * (n[0] + 1.0), 0.5 * (n[1] + 1.0), 0.5 * (n[2] + 1.0))
+
+        return normal_colour
+    return _lit_colour(scene, sdf)
+
+
+def _lit_colour(scene: Scene, sdf: SDF) -> HitColour:
+    r = scene.render
+    material_at = compile_material(scene_root(scene), scene)
+    materials = scene.materials
+    if not scene.lights or r.shadows == "none":
+        shadow = no_shadow
+    elif r.shadows == "hard":
+        shadow = hard_shadow(sdf, r.max_steps)
+    else:
+        shadow = soft_shadow(sdf, r.max_steps, r.soft_shadow_k)
+
+    def surface(p: Vec3, d: Vec3, path: float) -> tuple[Vec3, float, Vec3, float]:
+        delta = surface_offset(r.epsilon * path if r.relative_epsilon else r.epsilon, r.normal_epsilon)
+        v = (-d[0], -d[1], -d[2])
+        n = estimate_normal(sdf, p, r.normal_epsilon, v)
+        m = materials[material_at(*p)]
+        colour = lit(p, n, v, m.color, m.ambient, m.diffuse, m.specular, m.shininess,
+                     scene.lights, shadow, delta, r.max_distance)
+        return colour, m.reflectivity, n, delta
+
+    if r.max_bounces == 0 or not any(materials[k].reflectivity > 0.0 for k in used_materials(scene)):
+        return lambda o, d, t, steps: surface(_point(o, d, t), d, t)[0]
+
+    def march_on(origin: Vec3, d: Vec3, before: float) -> tuple[float, int, int]:
+        return march(sdf, origin, d, r.max_steps, r.epsilon, r.max_distance, r.relative_epsilon, before)
+
+    return lambda o, d, t, steps: follow_mirrors(o, d, t, march_on, surface, r.max_bounces, r.background)
+
+
+def used_materials(scene: Scene) -> set[int]:
+    """Indices of the materials some surface of the scene can show."""
+    used: set[int] = set()
+
+    def visit(node) -> None:
+        if node.material is not None or not node.children:
+            used.add(scene.material_index(node.material))
+            return
+        for child in node.children:
+            visit(child)
+
+    for obj in scene.objects:
+        visit(obj)
+    return used
+
+
+# --- the image loop, in parallel tiles -------------------------------------------
+
+_worker: tuple[Shader, View] | None = None
+
+
+def _start_worker(scene: Scene) -> None:
+    global _worker
+    _worker = (make_shader(scene), view_of(scene))
+
+
+def _render_rows(rows: tuple[int, int]) -> tuple[int, array]:
+    assert _worker is not None
+    shader, view = _worker
+    out = array("d")
+    for j in range(*rows):
+        for i in range(view.width):
+            out.extend(shader(*view.ray(i, j)))
+    return rows[0], out
+
+
+def tiles(height: int, workers: int) -> list[tuple[int, int]]:
+    """Bands of rows, small enough to balance the load and update the progress bar."""
+    band = max(1, min(16, height // (8 * workers) or 1))
+    return [(j, min(j + band, height)) for j in range(0, height, band)]
+
+
+def render(scene: Scene, workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> Frame:
+    """Render every pixel; the same bits whatever ``workers`` is (default: all cores)."""
+    width, height = scene.render.width, scene.render.height
+    workers = workers or os.cpu_count() or 1
+    bands = tiles(height, workers)
+    done: dict[int, array] = {}
+    finished = 0
+    for start, data in _run_bands(scene, bands, workers):
+        done[start] = data
+        finished += len(data) // len(CHANNELS)
+        if progress:
+            progress(finished, width * height)
+    data = array("d")
+    for start, _ in bands:
+        data.extend(done[start])
+    return Frame(width, height, data)
+
+
+def _run_bands(scene: Scene, bands: list[tuple[int, int]], workers: int) -> Iterator[tuple[int, array]]:
+    if workers == 1 or len(bands) == 1:
+        _start_worker(scene)
+        yield from map(_render_rows, bands)
+        return
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    context = multiprocessing.get_context(method)
+    pool = context.Pool(min(workers, len(bands)), initializer=_start_worker, initargs=(scene,))
+    try:
+        yield from pool.imap_unordered(_render_rows, bands)
+        pool.close()
+    finally:
+        pool.terminate()
+        pool.join()

@@ -1,0 +1,296 @@
+"""The scene model and its loader: one validated, immutable scene for every back-end.
+
+``load_scene(path)`` reads a TOML file (format 1, see scenes/README.md), checks
+every key and returns a :class:`Scene`, or raises :class:`SceneError` whose
+message names the file, the key path and what was expected.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import MISSING, dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+from . import csg, sdf  # noqa: F401 - importing them registers the node types
+from .camera import fallback_up, is_parallel
+from .nodes import CHILDREN, NODE_TYPES, Node, node_type_names
+from .schema import (
+    REQUIRED,
+    KeyPathError,
+    SceneError,
+    boolean,
+    choice,
+    colour,
+    direction,
+    integer,
+    non_negative,
+    positive,
+    read_table,
+    string,
+    unit_interval,
+    vec3,
+)
+from .vec import Vec3, length, normalize, sub
+
+FORMAT = 1
+SHADINGS = ("mask", "depth", "steps", "flat", "normals", "lit")
+SHADOWS = ("none", "hard", "soft")
+
+
+@dataclass(frozen=True)
+class Camera:
+    position: Vec3
+    target: Vec3
+    up: Vec3 = (0.0, 1.0, 0.0)
+    fov: float = 45.0
+
+
+@dataclass(frozen=True)
+class Render:
+    width: int = 320
+    height: int = 240
+    background: Vec3 = (0.0, 0.0, 0.0)
+    shading: str = "lit"
+    shadows: str = "hard"
+    soft_shadow_k: float = 16.0
+    max_bounces: int = 0
+    max_steps: int = 256
+    epsilon: float = 1e-4
+    relative_epsilon: bool = False
+    max_distance: float = 100.0
+    normal_epsilon: float = 1e-4
+
+
+@dataclass(frozen=True)
+class Light:
+    type: str
+    direction: Vec3 | None = None
+    """Directional lights: the unit direction the light travels."""
+    position: Vec3 | None = None
+    color: Vec3 = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+
+
+@dataclass(frozen=True)
+class Material:
+    name: str
+    color: Vec3 = (0.8, 0.8, 0.8)
+    ambient: float = 0.1
+    diffuse: float = 0.9
+    specular: float = 0.0
+    shininess: float = 32.0
+    reflectivity: float = 0.0
+
+
+DEFAULT_MATERIAL = Material("default")
+
+
+@dataclass(frozen=True)
+class Scene:
+    camera: Camera
+    render: Render = Render()
+    lights: tuple[Light, ...] = ()
+    materials: tuple[Material, ...] = (DEFAULT_MATERIAL,)
+    objects: tuple[Node, ...] = ()
+    source: str = "<scene>"
+    warnings: tuple[str, ...] = field(default=(), compare=False)
+
+    def material_index(self, name: str | None) -> int:
+        name = name or "default"
+        for k, m in enumerate(self.materials):
+            if m.name == name:
+                return k
+        raise KeyError(name)
+
+    def nodes(self):
+        """Every node of every object, depth first."""
+        for obj in self.objects:
+            yield from obj.walk()
+
+    def with_render(self, **changes: Any) -> Scene:
+        return replace(self, render=replace(self.render, **changes))
+
+
+CAMERA_KEYS = {
+    "position": (vec3, REQUIRED),
+    "target": (vec3, REQUIRED),
+    "up": (vec3, Camera.up),
+    "fov": (positive, Camera.fov),
+}
+RENDER_KEYS = {
+    "width": (integer(1), Render.width),
+    "height": (integer(1), Render.height),
+    "background": (colour, Render.background),
+    "shading": (choice(*SHADINGS), Render.shading),
+    "shadows": (choice(*SHADOWS), Render.shadows),
+    "soft_shadow_k": (positive, Render.soft_shadow_k),
+    "max_bounces": (integer(0), Render.max_bounces),
+    "max_steps": (integer(1), Render.max_steps),
+    "epsilon": (non_negative, Render.epsilon),
+    "relative_epsilon": (boolean, Render.relative_epsilon),
+    "max_distance": (positive, Render.max_distance),
+    "normal_epsilon": (positive, Render.normal_epsilon),
+}
+LIGHT_KEYS = {
+    "type": (choice("directional", "point"), REQUIRED),
+    "direction": (direction, None),
+    "position": (vec3, None),
+    "color": (colour, Light.color),
+    "intensity": (non_negative, Light.intensity),
+}
+MATERIAL_KEYS = {
+    "color": (colour, DEFAULT_MATERIAL.color),
+    "ambient": (non_negative, DEFAULT_MATERIAL.ambient),
+    "diffuse": (non_negative, DEFAULT_MATERIAL.diffuse),
+    "specular": (non_negative, DEFAULT_MATERIAL.specular),
+    "shininess": (positive, DEFAULT_MATERIAL.shininess),
+    "reflectivity": (unit_interval, DEFAULT_MATERIAL.reflectivity),
+}
+TRANSFORM_KEYS = {
+    "material": (string, None),
+    "scale": (positive, 1.0),
+    "rotate": (vec3, (0.0, 0.0, 0.0)),
+    "translate": (vec3, (0.0, 0.0, 0.0)),
+}
+TOP_KEYS = {"format", "camera", "render", "lights", "materials", "objects"}
+
+
+def load_scene(path: str | Path, overrides: dict[str, Any] | None = None) -> Scene:
+    """Read and validate a scene file.  ``overrides`` maps dotted keys
+    (``"render.width"``) to values applied before validation."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise SceneError(str(path), "", "a readable scene file", err.strerror or str(err)) from None
+    except UnicodeDecodeError:
+        raise SceneError(str(path), "", "a UTF-8 text file") from None
+    return loads_scene(text, str(path), overrides)
+
+
+def loads_scene(text: str, source: str = "<scene>", overrides: dict[str, Any] | None = None) -> Scene:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise SceneError(source, "", f"valid TOML ({err})") from None
+    return scene_from_dict(data, source, overrides)
+
+
+def scene_from_dict(data: dict[str, Any], source: str = "<scene>", overrides: dict[str, Any] | None = None) -> Scene:
+    try:
+        for key, value in (overrides or {}).items():
+            _override(data, key, value)
+        return _read_scene(data, source)
+    except KeyPathError as err:
+        raise SceneError(source, err.path, err.expected, err.got) from None
+
+
+def _override(data: dict[str, Any], dotted: str, value: Any) -> None:
+    section, _, key = dotted.partition(".")
+    known = {"render": RENDER_KEYS, "camera": CAMERA_KEYS}
+    if section not in known or key not in known[section]:
+        raise KeyPathError(dotted, "a key of [render] or [camera] (" + ", ".join(
+            f"{s}.{k}" for s in known for k in known[s]) + ")")
+    target = data.setdefault(section, {})
+    if not isinstance(target, dict):
+        raise KeyPathError(section, "a table", target)
+    target[key] = value
+
+
+def _read_scene(data: dict[str, Any], source: str) -> Scene:
+    for key in data:
+        if key not in TOP_KEYS:
+            raise KeyPathError(key, "no such key (known keys: " + ", ".join(sorted(TOP_KEYS)) + ")")
+    if "format" not in data:
+        raise KeyPathError("format", f"this required key (format = {FORMAT})")
+    if isinstance(data["format"], bool) or data["format"] != FORMAT:
+        raise KeyPathError("format", f"{FORMAT}", data["format"])
+    if "camera" not in data:
+        raise KeyPathError("camera", "this required table")
+
+    warnings: list[str] = []
+    camera = _read_camera(data["camera"], warnings)
+    render = Render(**read_table(data.get("render", {}), "render", RENDER_KEYS))
+    lights = tuple(_read_light(v, f"lights[{k}]") for k, v in enumerate(_array(data, "lights")))
+    materials = _read_materials(data.get("materials", {}))
+    names = {m.name for m in materials}
+    objects = tuple(_read_node(v, f"objects[{k}]", names) for k, v in enumerate(_array(data, "objects")))
+    if not objects:
+        warnings.append("the scene has no objects: every ray misses")
+    return Scene(camera, render, lights, materials, objects, source, tuple(warnings))
+
+
+def _array(data: dict[str, Any], key: str) -> list[Any]:
+    value = data.get(key, [])
+    if not isinstance(value, list):
+        raise KeyPathError(key, f"an array of tables ([[{key}]])", value)
+    return value
+
+
+def _read_camera(raw: Any, warnings: list[str]) -> Camera:
+    cam = read_table(raw, "camera", CAMERA_KEYS)
+    if cam["fov"] >= 180.0:
+        raise KeyPathError("camera.fov", "a field of view below 180 degrees", cam["fov"])
+    offset = sub(cam["target"], cam["position"])
+    if length(offset) == 0.0:
+        raise KeyPathError("camera.target", "a point different from camera.position", list(cam["target"]))
+    if length(cam["up"]) == 0.0:
+        raise KeyPathError("camera.up", "a non-zero vector", list(cam["up"]))
+    forward = normalize(offset)
+    if is_parallel(forward, cam["up"]):
+        cam["up"] = fallback_up(forward)
+        warnings.append(f"camera.up is parallel to the view direction; using {list(cam['up'])} instead")
+    return Camera(**cam)
+
+
+def _read_light(raw: Any, path: str) -> Light:
+    light = read_table(raw, path, LIGHT_KEYS)
+    needed = "direction" if light["type"] == "directional" else "position"
+    unused = "position" if needed == "direction" else "direction"
+    if light[needed] is None:
+        raise KeyPathError(f"{path}.{needed}", f"this key, required for a {light['type']} light")
+    if light[unused] is not None:
+        raise KeyPathError(f"{path}.{unused}", f"no {unused} on a {light['type']} light")
+    return Light(**light)
+
+
+def _read_materials(raw: Any) -> tuple[Material, ...]:
+    if not isinstance(raw, dict):
+        raise KeyPathError("materials", "a table of named materials", raw)
+    found = {"default": DEFAULT_MATERIAL}
+    for name, value in raw.items():
+        found[name] = Material(name, **read_table(value, f"materials.{name}", MATERIAL_KEYS))
+    return tuple(found.values())
+
+
+def _read_node(raw: Any, path: str, materials: set[str]) -> Node:
+    if not isinstance(raw, dict):
+        raise KeyPathError(path, "a node table", raw)
+    if "type" not in raw:
+        raise KeyPathError(f"{path}.type", "this required key: one of " + ", ".join(node_type_names()))
+    cls = NODE_TYPES.get(raw["type"]) if isinstance(raw["type"], str) else None
+    if cls is None:
+        raise KeyPathError(f"{path}.type", "one of " + ", ".join(node_type_names()), raw["type"])
+
+    defaults = {f.name: f.default for f in fields(cls) if f.default is not MISSING}
+    spec = {key: (check, defaults.get(key, REQUIRED)) for key, check in cls.KEYS.items() if check is not CHILDREN}
+    spec.update(TRANSFORM_KEYS)
+    body = {k: v for k, v in raw.items() if k not in ("type", "children")}
+    if "children" in raw and "children" not in cls.KEYS:
+        raise KeyPathError(f"{path}.children", f"no children on a {cls.type_name} (only CSG nodes have them)")
+    values = read_table(body, path, spec)
+
+    if values["material"] is not None and values["material"] not in materials:
+        raise KeyPathError(f"{path}.material", "a material defined under [materials] or \"default\"",
+                           values["material"])
+    if "children" in cls.KEYS:
+        kids = raw.get("children")
+        if not isinstance(kids, list) or len(kids) < 2:
+            raise KeyPathError(f"{path}.children", "an array of at least two nodes", kids)
+        values["children"] = tuple(
+            _read_node(kid, f"{path}.children[{k}]", materials) for k, kid in enumerate(kids))
+    return cls(**values)
+
+
+__all__ = ["Camera", "Light", "Material", "Node", "Render", "Scene", "SceneError", "load_scene", "loads_scene"]

@@ -1,0 +1,174 @@
+"""Lesson 2: signed distance functions.
+
+An SDF gives, for any point p, the distance to the closest surface point: positive
+outside, negative inside, zero on the surface.  Each primitive below is one node
+type of the scene format with its formula in its docstring, marked *exact* (the
+true Euclidean distance) or *bound* (never more than it, so marching stays safe).
+
+Each ``distance`` returns a closure over bare ``x, y, z`` floats: the marcher calls
+it hundreds of times per pixel, and Python tuples would cost more than the maths.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import sqrt
+from typing import ClassVar
+
+from .nodes import SDF, Node, register
+from .schema import choice, direction, number, positive, positive_vec3, vec3
+from .vec import Vec3
+
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Sphere(Node):
+    """Sphere:  SDF(p) = |p - c| - r.   Exact."""
+
+    type_name: ClassVar[str] = "sphere"
+    KEYS: ClassVar = {"center": vec3, "radius": positive}
+    center: Vec3
+    radius: float
+
+    def distance(self, children: tuple[SDF, ...] = ()) -> SDF:
+        cx, cy, cz = self.center
+        r = self.radius
+
+        def sphere(x: float, y: float, z: float) -> float:
+            dx, dy, dz = x - cx, y - cy, z - cz
+            return sqrt(dx * dx + dy * dy + dz * dz) - r
+
+        return sphere
+
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Box(Node):
+    """Box of half-size b:  q = |p - c| - b (per axis),
+    SDF(p) = |max(q, 0)| + min(max(q.x, q.y, q.z), 0).   Exact.
+
+    The first term is the distance from outside, the second the (negative) distance
+    to the nearest face from inside.  (The seed's slide writes a simplified form.)
+    """
+
+    type_name: ClassVar[str] = "box"
+    KEYS: ClassVar = {"center": vec3, "half_size": positive_vec3}
+    center: Vec3
+    half_size: Vec3
+
+    def distance(self, children: tuple[SDF, ...] = ()) -> SDF:
+        cx, cy, cz = self.center
+        bx, by, bz = self.half_size
+
+        def box(x: float, y: float, z: float) -> float:
+            qx = x - cx if x > cx else cx - x  # |p - c|, without a call to abs()
+            qy = y - cy if y > cy else cy - y
+            qz = z - cz if z > cz else cz - z
+            qx, qy, qz = qx - bx, qy - by, qz - bz
+            ox = qx if qx > 0.0 else 0.0
+            oy = qy if qy > 0.0 else 0.0
+            oz = qz if qz > 0.0 else 0.0
+            inside = qx if qx > qy else qy
+            inside = inside if inside > qz else qz
+            return sqrt(ox * ox + oy * oy + oz * oz) + (inside if inside < 0.0 else 0.0)
+
+        return box
+
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Plane(Node):
+    """Plane of unit normal n:  SDF(p) = p . n + d.   Exact.
+
+    The loader normalises n; d is the signed distance from the plane to the origin.
+    """
+
+    type_name: ClassVar[str] = "plane"
+    KEYS: ClassVar = {"normal": direction, "offset": number}
+    normal: Vec3
+    offset: float
+
+    def distance(self, children: tuple[SDF, ...] = ()) -> SDF:
+        nx, ny, nz = self.normal
+        d = self.offset
+
+        def plane(x: float, y: float, z: float) -> float:
+            return x * nx + y * ny + z * nz + d
+
+        return plane
+
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Torus(Node):
+    """Torus of radii r1 (to the tube's centre) and r2 (the tube), about an axis.
+
+    With q = p - c split into q_perp (the two coordinates across the axis) and
+    q_axis, and s = |(|q_perp| - r1, q_axis)| the distance to the core circle:
+
+    * ``formula = "exact"``:    SDF(p) = s - r2.   Exact.
+    * ``formula = "implicit"``: the seed's f(p) = (|q_perp| - r1)^2 + q_axis^2 - r2^2
+      = s^2 - r2^2.  It is zero on the same surface but is *not* a distance: far
+      away it grows like s^2, so a march that steps by f overshoots.  We step by
+      the first-order distance estimate f / |grad f| instead, and for this f,
+      |grad f| = 2 s.  Outside, (s^2 - r2^2) / (2 s) <= s - r2: a bound, safe.
+      On the core circle grad f vanishes; there we divide by a tiny floor instead
+      and get a large negative value: deep inside, which is right.
+    """
+
+    type_name: ClassVar[str] = "torus"
+    KEYS: ClassVar = {
+        "center": vec3,
+        "major_radius": positive,
+        "minor_radius": positive,
+        "axis": choice("x", "y", "z"),
+        "formula": choice("exact", "implicit"),
+    }
+    center: Vec3
+    major_radius: float
+    minor_radius: float
+    axis: str = "z"
+    formula: str = "exact"
+
+    GRADIENT_FLOOR: ClassVar[float] = 1e-12
+
+    def distance(self, children: tuple[SDF, ...] = ()) -> SDF:
+        r1, r2 = self.major_radius, self.minor_radius
+        cx, cy, cz = self.center
+        floor = self.GRADIENT_FLOOR
+
+        split = _splitters[self.axis]
+
+        if self.formula == "exact":
+
+            def torus(x: float, y: float, z: float) -> float:
+                a, b, h = split(x - cx, y - cy, z - cz)
+                ring = sqrt(a * a + b * b) - r1
+                return sqrt(ring * ring + h * h) - r2
+
+            return torus
+
+        def implicit_torus(x: float, y: float, z: float) -> float:
+            a, b, h = split(x - cx, y - cy, z - cz)
+            ring = sqrt(a * a + b * b) - r1
+            f = ring * ring + h * h - r2 * r2  # the seed's formula
+            grad = 2.0 * sqrt(ring * ring + h * h)  # |grad f| = 2 s
+            return f / (grad if grad > floor else floor)
+
+        return implicit_torus
+
+
+def _across_x(x: float, y: float, z: float) -> tuple[float, float, float]:
+    return y, z, x
+
+
+def _across_y(x: float, y: float, z: float) -> tuple[float, float, float]:
+    return z, x, y
+
+
+def _across_z(x: float, y: float, z: float) -> tuple[float, float, float]:
+    return x, y, z
+
+
+_splitters = {"x": _across_x, "y": _across_y, "z": _across_z}
+"""q -> (the two coordinates across the torus axis, the coordinate along it)."""

@@ -1,0 +1,38 @@
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENES = ROOT / "scenes"
+
+MINIMAL = """
+format = 1
+
+[camera]
+position = [0.0, 0.0, 5.0]
+target = [0.0, 0.0, 0.0]
+
+[render]
+width = 32
+height = 24
+
+[[objects]]
+type = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+"""
+
+
+@pytest.fixture
+def scene_file(tmp_path: Path):
+    """Write a scene text (dedented) to a file and return its path."""
+
+    def write(text: str = MINIMAL, name: str = "scene.toml") -> Path:
+        path = tmp_path / name
+        path.write_text(textwrap.dedent(text))
+        return path
+
+    return write
