@@ -57,6 +57,17 @@ def smooth_difference(a: float, b: float, k: float) -> float:
     return -smooth_union(-a, b, k)
 
 
+GLSL_SMIN = """
+real smin(real a, real b, real k, real quarter_over_k) {
+    real h = k - abs(a - b);
+    real m = min(a, b);
+    if (h > 0.0) m -= h * h * quarter_over_k;
+    return m;
+}
+"""
+"""smooth_union in GLSL, exactly as Operator._smooth_pair computes it."""
+
+
 @dataclass(frozen=True, kw_only=True)
 class Operator(Node):
     """A CSG node: ``children`` (at least two) and an optional smooth radius."""
@@ -96,8 +107,21 @@ class Operator(Node):
         raise NotImplementedError
 
     def decider(self, values: list[float]) -> int:
-        """Which child's distance gives the value here (for its material)."""
-        raise NotImplementedError
+        """Which child's distance gives the value here (for its material): the first
+        smallest of the signed values sa * a, sb * b, sb * c, ..."""
+        sa, sb, _ = self.signs
+        signed = [sa * values[0]] + [sb * v for v in values[1:]]
+        return min(range(len(signed)), key=signed.__getitem__)
+
+    # --- the GLSL face (see glsl.py): op(a, b) for two distance expressions
+    GLSL_SHARP: ClassVar[str] = ""
+
+    def glsl(self, a: str, b: str, lit) -> str:
+        if self.smooth > 0.0:
+            sa, sb, sr = ("-" if s < 0 else "" for s in self.signs)
+            k = self.smooth
+            return f"{sr}smin({sa}({a}), {sb}({b}), {lit.num(k)}, {lit.num(0.25 / k)})"
+        return self.GLSL_SHARP.format(a=a, b=b)
 
 
 @register
@@ -106,6 +130,7 @@ class Union(Operator):
     """min of the children (smooth: smin)."""
 
     type_name: ClassVar[str] = "union"
+    GLSL_SHARP: ClassVar[str] = "min({a}, {b})"
 
     def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
         def union_pair(x: float, y: float, z: float) -> float:
@@ -115,8 +140,6 @@ class Union(Operator):
 
         return union_pair
 
-    def decider(self, values: list[float]) -> int:
-        return min(range(len(values)), key=values.__getitem__)
 
 
 @register
@@ -126,6 +149,7 @@ class Intersection(Operator):
 
     type_name: ClassVar[str] = "intersection"
     signs: ClassVar = (-1.0, -1.0, -1.0)
+    GLSL_SHARP: ClassVar[str] = "max({a}, {b})"
 
     def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
         def intersection_pair(x: float, y: float, z: float) -> float:
@@ -135,8 +159,6 @@ class Intersection(Operator):
 
         return intersection_pair
 
-    def decider(self, values: list[float]) -> int:
-        return max(range(len(values)), key=values.__getitem__)
 
 
 @register
@@ -146,6 +168,7 @@ class Difference(Operator):
 
     type_name: ClassVar[str] = "difference"
     signs: ClassVar = (-1.0, 1.0, -1.0)
+    GLSL_SHARP: ClassVar[str] = "max({a}, -({b}))"
 
     def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
         def difference_pair(x: float, y: float, z: float) -> float:
@@ -155,6 +178,3 @@ class Difference(Operator):
 
         return difference_pair
 
-    def decider(self, values: list[float]) -> int:
-        signed = [values[0]] + [-v for v in values[1:]]
-        return max(range(len(signed)), key=signed.__getitem__)

@@ -5,7 +5,9 @@ with :func:`register`.  Its class carries all of its faces:
 
 * ``KEYS``      -- how the loader checks each of its keys (its fields give defaults);
 * ``distance``  -- the Python face: a closure ``f(x, y, z) -> float``, the SDF the
-  reference marcher evaluates.
+  reference marcher evaluates;
+* ``GLSL`` and ``glsl`` -- the GLSL face: the helper function the shader needs and
+  the call that evaluates this node (see :mod:`raymarch_core.glsl`).
 
 Primitives live in :mod:`raymarch_core.sdf` (lesson 2), the CSG operators in
 :mod:`raymarch_core.csg` (lesson 5).  Transforms are common to every node and live
@@ -67,6 +69,13 @@ class Node:
     def distance(self, children: tuple[SDF, ...]) -> SDF:
         """The Python face: this node's SDF before its transform."""
         raise NotImplementedError
+
+    GLSL: ClassVar[str] = ""
+    """The GLSL face: helper functions, written with the types ``real``/``vec3r``."""
+
+    def glsl_source(self) -> str:
+        """The helper source this node needs in the shader."""
+        return self.GLSL
 
     def walk(self):
         """This node and all below it, depth first."""

@@ -40,6 +40,15 @@ class Sphere(Node):
 
         return sphere
 
+    GLSL: ClassVar[str] = """
+real sd_sphere(vec3r p, vec3r c, real r) {
+    return length(p - c) - r;
+}
+"""
+
+    def glsl(self, p: str, lit) -> str:
+        return f"sd_sphere({p}, {lit.vec(self.center)}, {lit.num(self.radius)})"
+
 
 @register
 @dataclass(frozen=True, kw_only=True)
@@ -74,6 +83,17 @@ class Box(Node):
 
         return box
 
+    GLSL: ClassVar[str] = """
+real sd_box(vec3r p, vec3r c, vec3r b) {
+    vec3r q = abs(p - c) - b;
+    real inside = max(max(q.x, q.y), q.z);
+    return length(max(q, vec3r(0.0))) + min(inside, real(0.0));
+}
+"""
+
+    def glsl(self, p: str, lit) -> str:
+        return f"sd_box({p}, {lit.vec(self.center)}, {lit.vec(self.half_size)})"
+
 
 @register
 @dataclass(frozen=True, kw_only=True)
@@ -96,6 +116,15 @@ class Plane(Node):
             return x * nx + y * ny + z * nz + d
 
         return plane
+
+    GLSL: ClassVar[str] = """
+real sd_plane(vec3r p, vec3r n, real d) {
+    return dot(p, n) + d;
+}
+"""
+
+    def glsl(self, p: str, lit) -> str:
+        return f"sd_plane({p}, {lit.vec(self.normal)}, {lit.num(self.offset)})"
 
 
 @register
@@ -156,6 +185,30 @@ class Torus(Node):
             return f / (grad if grad > floor else floor)
 
         return implicit_torus
+
+    GLSL_EXACT: ClassVar[str] = """
+real sd_torus(vec3r q, real r1, real r2) {  // q: (across, across, along the axis)
+    real ring = length(q.xy) - r1;
+    return sqrt(ring * ring + q.z * q.z) - r2;
+}
+"""
+    GLSL_IMPLICIT: ClassVar[str] = """
+real sd_torus_implicit(vec3r q, real r1, real r2) {
+    real ring = length(q.xy) - r1;
+    real f = ring * ring + q.z * q.z - r2 * r2;
+    real grad = 2.0 * sqrt(ring * ring + q.z * q.z);
+    return f / max(grad, real(1e-12));
+}
+"""
+    SWIZZLE: ClassVar = {"x": "yzx", "y": "zxy", "z": "xyz"}
+
+    def glsl_source(self) -> str:
+        return self.GLSL_EXACT if self.formula == "exact" else self.GLSL_IMPLICIT
+
+    def glsl(self, p: str, lit) -> str:
+        name = "sd_torus" if self.formula == "exact" else "sd_torus_implicit"
+        q = f"({p} - {lit.vec(self.center)}).{self.SWIZZLE[self.axis]}"
+        return f"{name}({q}, {lit.num(self.major_radius)}, {lit.num(self.minor_radius)})"
 
 
 def _across_x(x: float, y: float, z: float) -> tuple[float, float, float]:

@@ -1,0 +1,131 @@
+"""The fast path: the generated shader, run by moderngl (the ``gl`` extra).
+
+Headless by default: ``moderngl.create_standalone_context(backend="egl")`` needs
+no display (Mesa llvmpipe on a machine without a GPU, the GPU where there is
+one).  The fragment shader writes two float32 targets, read back as a
+:class:`~raymarch_core.render.Frame` like the reference's: colour + hit, and
+Z + steps.  Programs are cached by their source.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from array import array
+from functools import lru_cache
+
+from .glsl import VERTEX_SHADER, generate
+from .render import Frame, view_of
+from .scene import Scene
+from .vec import length, sub
+
+FP64 = "GL_ARB_gpu_shader_fp64"
+SYSTEM_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri"
+
+
+class GLUnavailable(RuntimeError):
+    """No usable OpenGL context (or no fp64 for double precision)."""
+
+
+class ShaderError(RuntimeError):
+    """The driver refused the generated shader; the message shows the source around the error."""
+
+
+@lru_cache(maxsize=1)
+def context():
+    try:
+        import moderngl
+    except ImportError as err:
+        raise GLUnavailable(f"the gl engine needs moderngl: pip install 'raymarch-workbook[gl]' ({err})") from None
+    try:
+        return moderngl.create_standalone_context(backend="egl", require=330)
+    except Exception as err:
+        raise GLUnavailable(
+            f"no OpenGL 3.3 context through EGL ({err}). On Debian/Ubuntu install the EGL and Mesa "
+            f"libraries: sudo apt-get install {SYSTEM_PACKAGES}. The reference engine still works: "
+            "--engine reference") from None
+
+
+def renderer_name() -> str:
+    info = context().info
+    return f"{info['GL_RENDERER']} ({info['GL_VERSION']})"
+
+
+_programs: dict[str, object] = {}
+
+
+def program(source: str):
+    """Compile (or fetch from the cache) the program for a fragment shader source."""
+    if source not in _programs:
+        ctx = context()
+        if "GL_ARB_gpu_shader_fp64" in source and FP64 not in ctx.extensions:
+            raise GLUnavailable(f"--precision double needs {FP64}, which {renderer_name()} does not offer")
+        try:
+            _programs[source] = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=source)
+        except Exception as err:
+            raise ShaderError(explain_compile_error(str(err), source)) from None
+    return _programs[source]
+
+
+def explain_compile_error(message: str, source: str, around: int = 3) -> str:
+    """The driver's message, then the generated lines around each line it names."""
+    lines = source.splitlines()
+    shown = [message.strip(), ""]
+    for number in sorted({int(n) for n in re.findall(r"\b0[:(](\d+)", message)}):
+        for k in range(max(1, number - around), min(len(lines), number + around) + 1):
+            shown.append(f"{'>>' if k == number else '  '} {k:4d} | {lines[k - 1]}")
+        shown.append("")
+    return "\n".join(shown)
+
+
+def set_uniforms(prog, scene: Scene, width: int, height: int) -> None:
+    view = view_of(scene.with_render(width=width, height=height))
+    r = scene.render
+    values = {
+        "u_origin": view.origin, "u_right": view.right, "u_up": view.true_up, "u_forward": view.forward,
+        "u_h": view.h, "u_aspect": view.aspect, "u_size": (float(width), float(height)),
+        "u_focus": length(sub(scene.camera.target, scene.camera.position)),
+        "u_background": r.background, "u_epsilon": r.epsilon, "u_max_distance": r.max_distance,
+        "u_normal_epsilon": r.normal_epsilon, "u_soft_k": r.soft_shadow_k,
+    }
+    for name, value in values.items():
+        if name in prog:  # the compiler drops uniforms the shader does not use
+            prog[name].value = value
+
+
+def render_gl(scene: Scene, precision: str = "single") -> Frame:
+    """Render the scene on the GPU; the same channels as the reference."""
+    import numpy as np
+
+    ctx = context()
+    prog = program(generate(scene, precision))
+    width, height = scene.render.width, scene.render.height
+    colour = ctx.texture((width, height), 4, dtype="f4")
+    aux = ctx.texture((width, height), 4, dtype="f4")
+    fbo = ctx.framebuffer(color_attachments=[colour, aux])
+    vao = ctx.vertex_array(prog, [])
+    try:
+        set_uniforms(prog, scene, width, height)
+        fbo.use()
+        ctx.viewport = (0, 0, width, height)
+        vao.render(vertices=3)
+        rgba = np.frombuffer(colour.read(), dtype=np.float32).reshape(height, width, 4)[::-1]
+        z_steps = np.frombuffer(aux.read(), dtype=np.float32).reshape(height, width, 4)[::-1]
+    finally:
+        for thing in (vao, fbo, colour, aux):
+            thing.release()
+    pixels = np.concatenate([rgba, z_steps[..., :2]], axis=2).astype(np.float64)
+    data = array("d")
+    data.frombytes(np.ascontiguousarray(pixels).tobytes())
+    return Frame(width, height, data)
+
+
+def time_gl(scene: Scene, precision: str = "single", repeats: int = 1) -> tuple[Frame, float]:
+    """Render (once to compile and warm up, then ``repeats`` times); the best time in seconds."""
+    frame = render_gl(scene, precision)
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        frame = render_gl(scene, precision)
+        best = min(best, time.perf_counter() - start)
+    return frame, best
