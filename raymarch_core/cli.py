@@ -3,8 +3,10 @@
     raymarch                      render the lesson scenes into out/ (the default job)
     raymarch render SCENE -o OUT  render one scene to PNG or EXR
     raymarch check SCENE          validate a scene and summarise it
+    raymarch compare SCENE        reference against gl, pixel for pixel
 
-Exit codes: 0 done, 1 failed a check, 2 bad input (nothing written), 130 interrupted.
+Exit codes: 0 done, 1 failed a check (or a shader failed to compile), 2 bad input
+(nothing written), 3 a needed part is missing (no OpenGL context), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -19,8 +21,11 @@ from typing import Any
 
 from .schema import SceneError
 
+FAILED = 1
 BAD_INPUT = 2
+MISSING_PART = 3
 INTERRUPTED = 130
+ENGINES = ("reference", "gl")
 
 
 class UsageError(Exception):
@@ -34,6 +39,16 @@ def main(argv: list[str] | None = None) -> int:
     except (SceneError, UsageError) as err:
         print(f"raymarch: error: {err}", file=sys.stderr)
         return BAD_INPUT
+    except RuntimeError as err:
+        from .gl import GLUnavailableError, ShaderError
+
+        if isinstance(err, GLUnavailableError):
+            print(f"raymarch: error: {err}", file=sys.stderr)
+            return MISSING_PART
+        if isinstance(err, ShaderError):
+            print(f"raymarch: error: the generated shader did not compile:\n{err}", file=sys.stderr)
+            return FAILED
+        raise
     except KeyboardInterrupt:
         print("\nraymarch: interrupted; nothing was written", file=sys.stderr)
         return INTERRUPTED
@@ -52,8 +67,19 @@ def build_parser() -> argparse.ArgumentParser:
                             description="Render SCENE with the reference marcher.")
     render.add_argument("scene", help="scene file (.toml)")
     render.add_argument("-o", "--output", required=True, help="output image, .png (sRGB) or .exr (float)")
+    render.add_argument("--engine", choices=ENGINES, default="reference",
+                        help="reference: the pure-Python marcher (default); gl: the GLSL fast path")
     add_render_options(render)
     render.set_defaults(run=run_render)
+
+    compare = sub.add_parser("compare", help="render with reference and gl and compare them",
+                             description="Render SCENE with both engines at the same size, print the errors "
+                                         "and timings, and write reference.png, gl.png and diff.png. Exits 1 "
+                                         "when over the tolerance (see raymarch_core/compare.py).")
+    compare.add_argument("scene", help="scene file (.toml)")
+    compare.add_argument("-o", "--out", default=None, help="folder for the images (default: out/compare/SCENE)")
+    add_render_options(compare)
+    compare.set_defaults(run=run_compare)
 
     check = sub.add_parser("check", help="validate a scene and summarise it")
     check.add_argument("scene", help="scene file (.toml)")
@@ -71,7 +97,9 @@ def add_render_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--size", metavar="WxH", help="image size, overriding render.width and render.height")
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                         help="override a render or camera key, e.g. --set render.shading=normals (repeatable)")
-    parser.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    parser.add_argument("--workers", type=int, default=None, help="reference: processes (default: all cores)")
+    parser.add_argument("--precision", choices=("single", "double"), default="single",
+                        help="gl: float32 (default) or float64 through GL_ARB_gpu_shader_fp64")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="show a progress bar (default: when stderr is a terminal)")
 
@@ -121,13 +149,43 @@ def run_render(args: argparse.Namespace) -> int:
         check_output_path(args.output)
     except ImageError as err:
         raise UsageError(str(err)) from None
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers {args.workers}: expected at least 1")
-    frame, seconds = render_timed(scene, args.workers, args.progress, label=Path(args.scene).name)
+    check_workers(args.workers)
+    if args.engine == "gl":
+        from .gl import time_gl
+
+        frame, seconds = time_gl(scene, args.precision)
+    else:
+        frame, seconds = render_timed(scene, args.workers, args.progress, label=Path(args.scene).name)
     write_frame(frame, args.output)
     pixels = frame.width * frame.height
     print(f"{args.output}: {frame.width}x{frame.height} in {seconds:.2f} s ({pixels / seconds:,.0f} px/s)")
     return 0
+
+
+def check_workers(workers: int | None) -> None:
+    if workers is not None and workers < 1:
+        raise UsageError(f"--workers {workers}: expected at least 1")
+
+
+def run_compare(args: argparse.Namespace) -> int:
+    from .compare import compare_frames, write_comparison
+    from .gl import renderer_name, time_gl
+
+    scene = load(args.scene, parse_overrides(args.overrides, args.size))
+    check_workers(args.workers)
+    folder = Path(args.out) if args.out else Path("out") / "compare" / Path(args.scene).stem
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"-o {folder}: expected a folder")
+    gl_frame, gl_seconds = time_gl(scene, args.precision, repeats=3)
+    reference, reference_seconds = render_timed(scene, args.workers, args.progress, label=Path(args.scene).name)
+    steps_shading = scene.render.shading == "steps"
+    comparison, disagreement = compare_frames(reference, gl_frame, args.precision, steps_shading)
+    comparison.reference_seconds, comparison.gl_seconds = reference_seconds, gl_seconds
+    print(f"{args.scene}: reference (float64, {args.workers or 'all'} cores) against gl ({renderer_name()})")
+    print(comparison.report())
+    written = write_comparison(reference, gl_frame, disagreement, folder, args.precision, steps_shading)
+    print("images       " + ", ".join(str(p) for p in written))
+    return 0 if comparison.passed else FAILED
 
 
 def render_timed(scene, workers: int | None, progress: bool | None, label: str):

@@ -23,7 +23,7 @@ FP64 = "GL_ARB_gpu_shader_fp64"
 SYSTEM_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri"
 
 
-class GLUnavailable(RuntimeError):
+class GLUnavailableError(RuntimeError):
     """No usable OpenGL context (or no fp64 for double precision)."""
 
 
@@ -36,11 +36,11 @@ def context():
     try:
         import moderngl
     except ImportError as err:
-        raise GLUnavailable(f"the gl engine needs moderngl: pip install 'raymarch-workbook[gl]' ({err})") from None
+        raise GLUnavailableError(f"the gl engine needs moderngl: pip install 'raymarch-workbook[gl]' ({err})") from None
     try:
         return moderngl.create_standalone_context(backend="egl", require=330)
     except Exception as err:
-        raise GLUnavailable(
+        raise GLUnavailableError(
             f"no OpenGL 3.3 context through EGL ({err}). On Debian/Ubuntu install the EGL and Mesa "
             f"libraries: sudo apt-get install {SYSTEM_PACKAGES}. The reference engine still works: "
             "--engine reference") from None
@@ -59,7 +59,7 @@ def program(source: str):
     if source not in _programs:
         ctx = context()
         if "GL_ARB_gpu_shader_fp64" in source and FP64 not in ctx.extensions:
-            raise GLUnavailable(f"--precision double needs {FP64}, which {renderer_name()} does not offer")
+            raise GLUnavailableError(f"--precision double needs {FP64}, which {renderer_name()} does not offer")
         try:
             _programs[source] = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=source)
         except Exception as err:
@@ -118,6 +118,36 @@ def render_gl(scene: Scene, precision: str = "single") -> Frame:
     data = array("d")
     data.frombytes(np.ascontiguousarray(pixels).tobytes())
     return Frame(width, height, data)
+
+
+def evaluate_sdf(scene: Scene, points: list[tuple[float, float, float]]) -> list[float]:
+    """The scene's GLSL SDF (float32) at each point, read back from a float texture."""
+    import numpy as np
+
+    from .glsl import probe_source
+
+    ctx = context()
+    prog = program(probe_source(scene))
+    width = min(len(points), 1024)
+    height = -(-len(points) // width)
+    grid = np.zeros((height * width, 4), dtype=np.float32)
+    grid[: len(points), :3] = points
+    texture = ctx.texture((width, height), 4, grid.tobytes(), dtype="f4")
+    out = ctx.texture((width, height), 4, dtype="f4")
+    fbo = ctx.framebuffer(color_attachments=[out])
+    vao = ctx.vertex_array(prog, [])
+    try:
+        texture.use(0)
+        if "u_points" in prog:
+            prog["u_points"].value = 0
+        fbo.use()
+        ctx.viewport = (0, 0, width, height)
+        vao.render(vertices=3)
+        values = np.frombuffer(out.read(), dtype=np.float32).reshape(-1, 4)[:, 0]
+    finally:
+        for thing in (vao, fbo, out, texture):
+            thing.release()
+    return [float(v) for v in values[: len(points)]]
 
 
 def time_gl(scene: Scene, precision: str = "single", repeats: int = 1) -> tuple[Frame, float]:

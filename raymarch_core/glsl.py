@@ -258,6 +258,15 @@ class Generator:
         self.material_functions = 0
 
     # --- the SDF tree: one function per node ---------------------------------------
+    def helpers(self) -> list[str]:
+        """The helper functions of the node types (and smin) that the scene uses, once each."""
+        found: list[str] = []
+        for node in self.scene.nodes():
+            for text in (node.glsl_source(), GLSL_SMIN if getattr(node, "smooth", 0.0) > 0.0 else ""):
+                if text and text not in found:
+                    found.append(text)
+        return found
+
     def node_function(self, node: Node) -> str:
         """Emit ``real n<k>(vec3r p)`` for a node (children first); return its name."""
         if id(node) in self.ids:
@@ -378,12 +387,7 @@ class Generator:
             parts.append(f"#define EPSILON_AT_HIT ({eps_hit})\n")
         parts.append(COMMON)
 
-        helpers: list[str] = []
-        for node in self.scene.nodes():
-            for text in ([node.glsl_source()] + ([GLSL_SMIN] if getattr(node, "smooth", 0.0) > 0.0 else [])):
-                if text not in helpers:
-                    helpers.append(text)
-        parts += helpers
+        parts += self.helpers()
 
         if self.root is None:
             sdf = "real scene_sdf(vec3r p) { return real(1e30); }\n"
@@ -405,10 +409,7 @@ class Generator:
         if shading == "normals":
             parts.append("vec3r shade_normal(vec3r n) { return vec3r(0.5 * (n.x + 1.0), 0.5 * (n.y + 1.0), "
                          "0.5 * (n.z + 1.0)); }\n")
-        if shading == "lit":
-            hit_colour = self.lit_parts(parts)
-        else:
-            hit_colour = HIT_COLOURS[shading]
+        hit_colour = self.lit_parts(parts) if shading == "lit" else HIT_COLOURS[shading]
         miss = HIT_COLOURS["steps"] if shading == "steps" else "u_background"
         parts.append(MAIN.replace("MISS_COLOUR", miss).replace("HIT_COLOUR", hit_colour))
         return "".join(parts)
@@ -439,6 +440,19 @@ class Generator:
 def generate(scene: Scene, precision: str = "single") -> str:
     """The fragment shader for a scene."""
     return Generator(scene, precision).source()
+
+
+def probe_source(scene: Scene) -> str:
+    """A float32 shader that writes scene_sdf at points read from a texture (for tests):
+    fragment (i, j) reads texel (i, j) of ``u_points`` and writes its distance."""
+    g = Generator(scene, "single")
+    root = g.node_function(g.root) if g.root is not None else None
+    body = f"return {root}(p);" if root else "return real(1e30);"
+    return (HEADER_SINGLE + "uniform sampler2D u_points;\nout vec4 out_value;\n" + "".join(g.helpers())
+            + "".join(g.functions) + f"real scene_sdf(vec3r p) {{ {body} }}\n"
+            "void main() {\n"
+            "    vec3 p = texelFetch(u_points, ivec2(gl_FragCoord.xy), 0).xyz;\n"
+            "    out_value = vec4(scene_sdf(p), 0.0, 0.0, 0.0);\n}\n")
 
 
 LIT_SURFACE = """

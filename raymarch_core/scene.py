@@ -183,15 +183,15 @@ def scene_from_dict(data: dict[str, Any], source: str = "<scene>", overrides: di
             _override(data, key, value)
         return _read_scene(data, source)
     except KeyPathError as err:
-        raise SceneError(source, err.path, err.expected, err.got) from None
+        raise SceneError(source, err.path, err.expected, err.got, err.problem) from None
 
 
 def _override(data: dict[str, Any], dotted: str, value: Any) -> None:
     section, _, key = dotted.partition(".")
     known = {"render": RENDER_KEYS, "camera": CAMERA_KEYS}
     if section not in known or key not in known[section]:
-        raise KeyPathError(dotted, "a key of [render] or [camera] (" + ", ".join(
-            f"{s}.{k}" for s in known for k in known[s]) + ")")
+        raise KeyPathError(dotted, "a key of [render] or [camera]: " + ", ".join(
+            f"{s}.{k}" for s in known for k in known[s]), problem="unknown key for --set")
     target = data.setdefault(section, {})
     if not isinstance(target, dict):
         raise KeyPathError(section, "a table", target)
@@ -201,7 +201,7 @@ def _override(data: dict[str, Any], dotted: str, value: Any) -> None:
 def _read_scene(data: dict[str, Any], source: str) -> Scene:
     for key in data:
         if key not in TOP_KEYS:
-            raise KeyPathError(key, "no such key (known keys: " + ", ".join(sorted(TOP_KEYS)) + ")")
+            raise KeyPathError(key, "one of the known keys: " + ", ".join(sorted(TOP_KEYS)), problem="unknown key")
     if "format" not in data:
         raise KeyPathError("format", f"this required key (format = {FORMAT})")
     if isinstance(data["format"], bool) or data["format"] != FORMAT:

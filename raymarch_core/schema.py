@@ -18,14 +18,16 @@ Check = Callable[[Any, str], Any]
 class KeyPathError(ValueError):
     """A bad value at a key path; the file name is added by the loader."""
 
-    def __init__(self, path: str, expected: str, got: Any = ...) -> None:
+    def __init__(self, path: str, expected: str, got: Any = ..., problem: str = "") -> None:
         self.path = path
         self.expected = expected
         self.got = got
+        self.problem = problem
         super().__init__(self.describe())
 
     def describe(self) -> str:
-        text = f"{self.path or '(top level)'}: expected {self.expected}"
+        problem = f"{self.problem}; " if self.problem else ""
+        text = f"{self.path or '(top level)'}: {problem}expected {self.expected}"
         if self.got is not ...:
             text += f", got {_show(self.got)}"
         return text
@@ -34,11 +36,11 @@ class KeyPathError(ValueError):
 class SceneError(ValueError):
     """A scene file that cannot be used: the file, the key path and what was expected."""
 
-    def __init__(self, file: str, path: str, expected: str, got: Any = ...) -> None:
+    def __init__(self, file: str, path: str, expected: str, got: Any = ..., problem: str = "") -> None:
         self.file = file
         self.path = path
         self.expected = expected
-        detail = KeyPathError(path, expected, got).describe()
+        detail = KeyPathError(path, expected, got, problem).describe()
         super().__init__(f"{file}: {detail}")
 
 
@@ -158,7 +160,7 @@ def read_table(value: Any, path: str, spec: Mapping[str, tuple[Check, Any]]) -> 
     for key in raw:
         if key not in spec:
             known = ", ".join(sorted(spec))
-            raise KeyPathError(f"{prefix}{key}", f"no such key (known keys: {known})")
+            raise KeyPathError(f"{prefix}{key}", f"one of the known keys: {known}", problem="unknown key")
     out: dict[str, Any] = {}
     for key, (check, default) in spec.items():
         if key in raw:

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from raymarch_core.image import read_image, write_pixels  # noqa: E402
+from raymarch_core.image import read_image, write_pixels
 
 
 def main() -> None:

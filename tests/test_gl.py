@@ -1,0 +1,265 @@
+"""The GLSL fast path, on real moderngl (Mesa llvmpipe through EGL here), against the reference."""
+
+from __future__ import annotations
+
+import math
+import os
+import random
+import subprocess
+import sys
+
+import pytest
+from conftest import ROOT, SCENES
+
+from raymarch_core.cli import main
+from raymarch_core.compare import compare_frames
+from raymarch_core.compile import compile_distance
+from raymarch_core.csg import Difference, Intersection, Operator, Union
+from raymarch_core.glsl import generate
+from raymarch_core.image import read_image
+from raymarch_core.nodes import NODE_TYPES
+from raymarch_core.render import render
+from raymarch_core.scene import Scene, load_scene, loads_scene
+from raymarch_core.sdf import Box, Plane, Sphere, Torus
+
+gl = pytest.importorskip("raymarch_core.gl")
+
+ALL_SCENES = sorted(SCENES.rglob("*.toml"))
+SMALL = {"width": 64, "height": 48}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def need_context():
+    gl.context()  # fails the module loudly (not a skip) if there is no GL here
+
+
+@pytest.mark.parametrize("path", ALL_SCENES, ids=lambda p: f"{p.parent.name}/{p.stem}")
+@pytest.mark.parametrize("precision", ["single", "double"])
+def test_gl_matches_reference_on_every_scene(path, precision):
+    scene = load_scene(path).with_render(**SMALL)
+    reference = render(scene, workers=1)
+    fast = gl.render_gl(scene, precision)
+    comparison, _ = compare_frames(reference, fast, precision, scene.render.shading == "steps")
+    assert comparison.passed, comparison.report()
+    assert comparison.fraction_over <= 0.001
+    if precision == "double":
+        assert comparison.max_outside_band <= 1e-5
+
+
+def test_compare_command_prints_figures_and_writes_images(tmp_path, capsys):
+    code = main(["compare", str(SCENES / "lesson3" / "shadows.toml"), "--size", "48x36", "-o", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    for words in ("PSNR", "% of pixels over 1/255", "hit in one engine", "|dZ|", "edge band", "faster", "PASS"):
+        assert words in out
+    for name in ("reference.png", "gl.png", "diff.png"):
+        pixels, _ = read_image(tmp_path / name)
+        assert pixels.shape == (36, 48, 3)
+
+
+def test_compare_fails_when_the_engines_disagree(tmp_path, monkeypatch, capsys):
+    """Plant a real disagreement: the gl engine gets a scene with a larger sphere."""
+    import raymarch_core.cli as cli
+
+    original = gl.time_gl
+
+    def shifted(scene, precision="single", repeats=1):
+        bigger = loads_scene(SHIFTED).with_render(width=scene.render.width, height=scene.render.height)
+        return original(bigger, precision, repeats)
+
+    monkeypatch.setattr(gl, "time_gl", shifted)
+    path = tmp_path / "s.toml"
+    path.write_text(SHIFTED.replace("1.1", "1.0"))
+    assert cli.main(["compare", str(path), "--size", "32x24", "-o", str(tmp_path / "c")]) == 1
+    assert "FAIL" in capsys.readouterr().out
+
+
+SHIFTED = """
+format = 1
+[camera]
+position = [0.0, 0.0, 5.0]
+target = [0.0, 0.0, 0.0]
+[render]
+shading = "mask"
+[[objects]]
+type = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.1
+"""
+
+
+def test_render_engine_gl_writes_the_format_channels(tmp_path):
+    out = tmp_path / "g.exr"
+    assert main(["render", str(SCENES / "lesson1" / "sphere_mask.toml"), "-o", str(out), "--engine", "gl",
+                 "--size", "40x30"]) == 0
+    pixels, channels = read_image(out)
+    assert channels == ("R", "G", "B", "A", "Z", "steps")
+    miss = pixels[..., 3] == 0
+    assert miss.any() and (~miss).any()
+    assert (pixels[..., 4][miss] == math.inf).all()
+    assert pixels[0, 0, 5] >= 1  # steps of a miss are still counted
+    # rows come back bottom-up from GL: the top row must be the image's top row
+    assert pixels[15, 20, 3] == 1 and pixels[0, 20, 3] == 0
+
+
+def test_gl_rows_are_top_first():
+    scene = loads_scene("""
+format = 1
+[camera]
+position = [0.0, 0.0, 5.0]
+target = [0.0, 0.0, 0.0]
+[render]
+width = 16
+height = 12
+shading = "mask"
+[[objects]]
+type = "sphere"
+center = [0.0, 1.2, 0.0]
+radius = 0.6
+""")
+    frame = gl.render_gl(scene)
+    top, bottom = frame.channel("A")[: 16 * 3], frame.channel("A")[-16 * 3:]
+    assert sum(top) > 0 and sum(bottom) == 0
+    assert frame.data == render(scene, workers=1).data or frame.channel("A") == render(scene, workers=1).channel("A")
+
+
+# --- point-wise parity of every node type -----------------------------------------
+
+NODES = [
+    Sphere(center=(0.2, -0.1, 0.3), radius=0.9),
+    Box(center=(0.1, 0.2, -0.2), half_size=(0.7, 0.4, 0.9)),
+    Plane(normal=(0.0, 0.6, 0.8), offset=0.25),
+    Torus(center=(0.1, 0.0, 0.0), major_radius=1.0, minor_radius=0.3, axis="x"),
+    Torus(center=(0.0, 0.2, 0.0), major_radius=1.0, minor_radius=0.3, axis="y"),
+    Torus(center=(0.0, 0.0, -0.1), major_radius=1.0, minor_radius=0.3, axis="z"),
+    Torus(center=(0.0, 0.0, 0.0), major_radius=1.0, minor_radius=0.3, formula="implicit"),
+    Torus(center=(0.0, 0.0, 0.0), major_radius=1.0, minor_radius=0.3, axis="y", formula="implicit"),
+    Box(center=(0.0, 0.0, 0.0), half_size=(0.5, 0.3, 0.4), translate=(0.3, -0.2, 0.1)),
+    Box(center=(0.0, 0.0, 0.0), half_size=(0.5, 0.3, 0.4), rotate=(20.0, 35.0, -50.0), scale=1.3,
+        translate=(0.3, -0.2, 0.1)),
+]
+A = Sphere(center=(0.0, 0.0, 0.0), radius=1.0)
+B = Box(center=(0.4, 0.0, 0.0), half_size=(0.6, 0.6, 0.6), rotate=(0.0, 30.0, 0.0))
+C = Torus(center=(0.0, 0.3, 0.0), major_radius=0.8, minor_radius=0.2, axis="y")
+for op in (Union, Intersection, Difference):
+    NODES.append(op(children=(A, B)))
+    NODES.append(op(children=(A, B, C)))
+    NODES.append(op(children=(A, B), smooth=0.3))
+    NODES.append(op(children=(A, B, C), smooth=0.2, scale=0.8, translate=(0.1, 0.0, 0.0)))
+
+
+def node_id(node):
+    extra = f"-{node.formula}-{node.axis}" if isinstance(node, Torus) else ""
+    extra += "-smooth" if getattr(node, "smooth", 0) else ""
+    extra += "-moved" if node.has_transform else ""
+    return f"{node.type_name}{extra}-{len(node.children)}"
+
+
+@pytest.mark.parametrize("node", NODES, ids=node_id)
+def test_glsl_sdf_equals_python_sdf_at_random_points(node):
+    import numpy as np
+
+    rng = random.Random(hash(node_id(node)) % 1000)
+    points = [tuple(rng.uniform(-2.0, 2.0) for _ in range(3)) for _ in range(4000)]
+    points = [tuple(float(v) for v in np.float32(p)) for p in points]  # what the GPU reads
+    scene = Scene(camera=load_scene(SCENES / "lesson1" / "sphere_mask.toml").camera, objects=(node,))
+    on_gpu = gl.evaluate_sdf(scene, points)
+    f = compile_distance(node)
+    for p, value in zip(points, on_gpu, strict=True):
+        expected = f(*p)
+        assert abs(value - expected) <= 1e-5 * max(1.0, abs(expected)), (p, value, expected)
+
+
+def test_every_node_type_has_both_faces():
+    for name, cls in NODE_TYPES.items():
+        assert callable(getattr(cls, "distance", None))
+        if issubclass(cls, Operator):
+            assert cls.GLSL_SHARP and "{a}" in cls.GLSL_SHARP and "{b}" in cls.GLSL_SHARP, name
+        else:
+            assert "glsl" in cls.__dict__, f"{name} has no GLSL call"
+            assert cls.GLSL or cls.__dict__.get("glsl_source"), f"{name} has no GLSL helper"
+    covered = {type(n).type_name for n in NODES}
+    assert covered == set(NODE_TYPES), "the parity test above covers every node type"
+
+
+# --- specialisation ----------------------------------------------------------------
+
+def scene_text(shading="mask", extra="", render_extra=""):
+    return f"""
+format = 1
+[camera]
+position = [0.0, 1.0, 5.0]
+target = [0.0, 0.0, 0.0]
+[render]
+shading = "{shading}"
+{render_extra}
+[[objects]]
+type = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+{extra}
+"""
+
+
+LIGHT = '[[lights]]\ntype = "directional"\ndirection = [0.0, -1.0, 0.0]\n'
+MIRROR = '[materials.m]\nreflectivity = 0.5\n'
+
+
+def test_sphere_only_mask_shader_holds_nothing_else():
+    source = generate(loads_scene(scene_text()))
+    assert "sd_sphere" in source
+    for absent in ("sd_box", "sd_plane", "sd_torus", "smin", "min(", "max(n", "estimate_normal", "shadow",
+                   "follow_mirrors", "reflect", "MAT_", "blinn_phong", "scene_material", "u_epsilon * t"):
+        assert absent not in source, absent
+
+
+def test_source_grows_with_what_the_scene_uses():
+    mask = generate(loads_scene(scene_text("mask")))
+    normals = generate(loads_scene(scene_text("normals")))
+    lit = generate(loads_scene(scene_text("lit", LIGHT, 'shadows = "none"')))
+    shadows = generate(loads_scene(scene_text("lit", LIGHT, 'shadows = "hard"')))
+    mirrors = generate(loads_scene(scene_text("lit", 'material = "m"\n' + LIGHT + MIRROR,
+                                              'shadows = "hard"\nmax_bounces = 2')))
+    assert len(mask) < len(normals) < len(lit) < len(shadows) < len(mirrors)
+    assert "estimate_normal" in normals and "shadow(" not in lit and "shadow(" in shadows
+    assert "follow_mirrors" in mirrors and "follow_mirrors" not in shadows
+    two = generate(loads_scene(scene_text("mask", '[[objects]]\ntype = "box"\ncenter = [0.0, 0.0, 0.0]\n'
+                                                  'half_size = [1.0, 1.0, 1.0]\n')))
+    assert "sd_box" in two and "min(" in two and len(two) > len(mask)
+
+
+def test_relative_epsilon_and_precision_change_the_code():
+    relative = generate(loads_scene(scene_text(render_extra="relative_epsilon = true")))
+    assert "u_epsilon * t_before + u_epsilon * t" in relative
+    double = generate(loads_scene(scene_text()), "double")
+    assert "GL_ARB_gpu_shader_fp64" in double and "#define real double" in double and "1.0lf" in double
+
+
+def test_programs_are_cached_by_source():
+    scene = load_scene(SCENES / "lesson1" / "sphere_mask.toml")
+    first = gl.program(generate(scene))
+    assert gl.program(generate(scene.with_render(width=10, height=10))) is first  # size is a uniform
+    assert gl.program(generate(scene.with_render(shading="depth"))) is not first
+
+
+def test_compile_errors_show_the_driver_message_and_the_source():
+    broken = generate(load_scene(SCENES / "lesson1" / "sphere_mask.toml")).replace(
+        "return length(p - c) - r;", "return length(p - c) - undefined_radius;")
+    with pytest.raises(gl.ShaderError) as caught:
+        gl.program(broken)
+    message = str(caught.value)
+    assert "undefined_radius" in message and ">>" in message and "| " in message
+
+
+def test_without_egl_the_gl_engine_says_what_is_missing_and_reference_still_works(tmp_path):
+    env = dict(os.environ, __EGL_VENDOR_LIBRARY_FILENAMES=str(tmp_path / "none.json"),
+               __EGL_VENDOR_LIBRARY_DIRS=str(tmp_path))
+    scene = str(SCENES / "lesson1" / "sphere_mask.toml")
+    result = subprocess.run([sys.executable, "-m", "raymarch_core", "render", scene, "-o", str(tmp_path / "a.png"),
+                             "--engine", "gl", "--size", "8x6"], cwd=ROOT, env=env, capture_output=True, text=True)
+    assert result.returncode == 3, result.stderr
+    assert "libegl1" in result.stderr and "--engine reference" in result.stderr
+    assert not (tmp_path / "a.png").exists()
+    result = subprocess.run([sys.executable, "-m", "raymarch_core", "render", scene, "-o", str(tmp_path / "b.png"),
+                             "--size", "8x6"], cwd=ROOT, env=env, capture_output=True, text=True)
+    assert result.returncode == 0 and (tmp_path / "b.png").exists()
