@@ -4,7 +4,7 @@
 PYTHON ?= python3.11
 VENV   := .venv
 BIN    := $(VENV)/bin
-EXTRAS := images,dev
+EXTRAS := images,gl,dev
 STAMP  := $(VENV)/.installed-$(shell echo $(EXTRAS) | tr , -)
 
 .PHONY: demo test lint bench clean
@@ -13,11 +13,13 @@ demo: $(STAMP)
 	$(BIN)/raymarch
 
 test: $(STAMP)
-	$(BIN)/ruff check raymarch_core tests benchmarks
+	@tools/check-system.sh $(PYTHON) --gl
+	$(BIN)/ruff check raymarch_core tests benchmarks tools
 	$(BIN)/python -m pytest -n 2
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/reference_speed.py
+	$(BIN)/python benchmarks/gl_speed.py
 
 $(STAMP): pyproject.toml
 	@tools/check-system.sh $(PYTHON)

@@ -14,7 +14,7 @@ import time
 from array import array
 from functools import lru_cache
 
-from .glsl import VERTEX_SHADER, generate
+from .glsl import GENERAL_SETTINGS, VERTEX_SHADER, generate
 from .render import Frame, view_of
 from .scene import Scene
 from .vec import length, sub
@@ -87,18 +87,22 @@ def set_uniforms(prog, scene: Scene, width: int, height: int) -> None:
         "u_focus": length(sub(scene.camera.target, scene.camera.position)),
         "u_background": r.background, "u_epsilon": r.epsilon, "u_max_distance": r.max_distance,
         "u_normal_epsilon": r.normal_epsilon, "u_soft_k": r.soft_shadow_k,
+        "u_shading": GENERAL_SETTINGS["u_shading"].index(r.shading),
+        "u_shadows": GENERAL_SETTINGS["u_shadows"].index(r.shadows if scene.lights else "none"),
+        "u_relative": r.relative_epsilon, "u_max_bounces": r.max_bounces,
     }
     for name, value in values.items():
         if name in prog:  # the compiler drops uniforms the shader does not use
             prog[name].value = value
 
 
-def render_gl(scene: Scene, precision: str = "single") -> Frame:
-    """Render the scene on the GPU; the same channels as the reference."""
+def render_gl(scene: Scene, precision: str = "single", general: str = "") -> Frame:
+    """Render the scene on the GPU; the same channels as the reference.  ``general``:
+    with an unspecialised shader (see glsl.generate)."""
     import numpy as np
 
     ctx = context()
-    prog = program(generate(scene, precision))
+    prog = program(generate(scene, precision, general))
     width, height = scene.render.width, scene.render.height
     colour = ctx.texture((width, height), 4, dtype="f4")
     aux = ctx.texture((width, height), 4, dtype="f4")
@@ -150,12 +154,40 @@ def evaluate_sdf(scene: Scene, points: list[tuple[float, float, float]]) -> list
     return [float(v) for v in values[: len(points)]]
 
 
-def time_gl(scene: Scene, precision: str = "single", repeats: int = 1) -> tuple[Frame, float]:
-    """Render (once to compile and warm up, then ``repeats`` times); the best time in seconds."""
-    frame = render_gl(scene, precision)
+def time_gl(scene: Scene, precision: str = "single", repeats: int = 1,
+            general: str = "") -> tuple[Frame, float]:
+    """Render (once to compile and warm up, then ``repeats`` times); the best time in seconds,
+    read-back included."""
+    frame = render_gl(scene, precision, general)
     best = float("inf")
     for _ in range(repeats):
         start = time.perf_counter()
-        frame = render_gl(scene, precision)
+        frame = render_gl(scene, precision, general)
         best = min(best, time.perf_counter() - start)
     return frame, best
+
+
+def frame_time(scene: Scene, precision: str = "single", repeats: int = 5, general: str = "") -> float:
+    """Seconds to draw one frame at the scene's size (best of ``repeats``, after a warm-up),
+    waiting for the GPU to finish but reading nothing back: the preview's cost."""
+    ctx = context()
+    prog = program(generate(scene, precision, general))
+    width, height = scene.render.width, scene.render.height
+    targets = [ctx.texture((width, height), 4, dtype="f4") for _ in range(2)]
+    fbo = ctx.framebuffer(color_attachments=targets)
+    vao = ctx.vertex_array(prog, [])
+    try:
+        set_uniforms(prog, scene, width, height)
+        fbo.use()
+        ctx.viewport = (0, 0, width, height)
+        best = float("inf")
+        for k in range(repeats + 1):
+            start = time.perf_counter()
+            vao.render(vertices=3)
+            ctx.finish()
+            if k:
+                best = min(best, time.perf_counter() - start)
+        return best
+    finally:
+        for thing in (vao, fbo, *targets):
+            thing.release()

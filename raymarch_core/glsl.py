@@ -234,6 +234,48 @@ void main() {
 }
 """
 
+SHADE_NORMAL = """
+vec3r shade_normal(vec3r n) { return vec3r(0.5 * (n.x + 1.0), 0.5 * (n.y + 1.0), 0.5 * (n.z + 1.0)); }
+"""
+
+# --- the general shader: every feature in, picked by uniforms (a benchmark baseline)
+GENERAL_UNIFORMS = """
+uniform int u_shading;      // 0 mask, 1 depth, 2 steps, 3 flat, 4 normals, 5 lit
+uniform int u_shadows;      // 0 none, 1 hard, 2 soft
+uniform bool u_relative;
+uniform int u_max_bounces;
+#define MAX_BOUNCES u_max_bounces
+#define THRESHOLD (u_relative ? u_epsilon * t_before + u_epsilon * t : u_epsilon)
+#define EPSILON_AT_HIT (u_relative ? u_epsilon * path : u_epsilon)
+"""
+GENERAL_SHADOW = """
+real shadow(vec3r o, vec3r l, real t_max, real delta) {
+    if (u_shadows == 1) return hard_shadow(o, l, t_max, delta);
+    if (u_shadows == 2) return soft_shadow(o, l, t_max, delta);
+    return real(1.0);
+}
+"""
+GENERAL_HIT_COLOUR = {"branching": """
+vec3r hit_colour(vec3r o, vec3r d, vec3r p, Hit hit) {
+    if (u_shading == 0) return vec3r(1.0);
+    if (u_shading == 1) return vec3r(u_focus / (u_focus + hit.t));
+    if (u_shading == 2) return vec3r(real(hit.steps) / real(MAX_STEPS));
+    if (u_shading == 3) return MAT_ALBEDO[scene_material(p)];
+    if (u_shading == 4) return shade_normal(estimate_normal(p, -d));
+    return follow_mirrors(o, d, hit.t);
+}
+""", "eager": """
+vec3r hit_colour(vec3r o, vec3r d, vec3r p, Hit hit) {
+    vec3r all[6] = vec3r[6](vec3r(1.0), vec3r(u_focus / (u_focus + hit.t)),
+                            vec3r(real(hit.steps) / real(MAX_STEPS)), MAT_ALBEDO[scene_material(p)],
+                            shade_normal(estimate_normal(p, -d)), follow_mirrors(o, d, hit.t));
+    return all[u_shading];
+}
+"""}
+GENERAL_KINDS = ("", "branching", "eager")
+GENERAL_SETTINGS = {"u_shading": ("mask", "depth", "steps", "flat", "normals", "lit"),
+                    "u_shadows": ("none", "hard", "soft")}
+
 HIT_COLOURS = {  # render._hit_colour, per shading
     "mask": "vec3r(1.0)",
     "depth": "vec3r(u_focus / (u_focus + hit.t))",
@@ -246,7 +288,7 @@ HIT_COLOURS = {  # render._hit_colour, per shading
 class Generator:
     """Writes the shader of one scene at one precision."""
 
-    def __init__(self, scene: Scene, precision: str = "single") -> None:
+    def __init__(self, scene: Scene, precision: str = "single", general: str = "") -> None:
         if precision not in PRECISIONS:
             raise ValueError(f"precision must be one of {PRECISIONS}, got {precision!r}")
         self.scene = scene
@@ -256,6 +298,11 @@ class Generator:
         self.functions: list[str] = []
         self.ids: dict[int, int] = {}
         self.material_functions = 0
+        if general not in GENERAL_KINDS:
+            raise ValueError(f"general must be one of {GENERAL_KINDS}, got {general!r}")
+        self.general = general
+        """"": specialised.  "branching": every feature compiled in, picked at run time by
+        uniforms.  "eager": every stage computed on every hit, then one kept."""
 
     # --- the SDF tree: one function per node ---------------------------------------
     def helpers(self) -> list[str]:
@@ -363,10 +410,12 @@ class Generator:
 
     @property
     def has_shadows(self) -> bool:
-        return bool(self.scene.lights) and self.scene.render.shadows != "none"
+        return self.general or (bool(self.scene.lights) and self.scene.render.shadows != "none")
 
     @property
     def has_mirrors(self) -> bool:
+        if self.general:
+            return True
         r = self.scene.render
         mats = self.scene.materials
         return (r.shading == "lit" and r.max_bounces > 0
@@ -375,25 +424,27 @@ class Generator:
     # --- the whole shader ----------------------------------------------------------
     def source(self) -> str:
         r = self.scene.render
-        shading = r.shading
+        shading = "general" if self.general else r.shading
         parts = [HEADER_DOUBLE if self.double else HEADER_SINGLE, UNIFORMS]
         parts.append(f"const int MAX_STEPS = {r.max_steps};\n")
-        if self.has_mirrors:
+        if self.general:
+            parts.append(GENERAL_UNIFORMS)
+        elif self.has_mirrors:
             parts.append(f"const int MAX_BOUNCES = {r.max_bounces};\n")
-        threshold = THRESHOLD_RELATIVE if r.relative_epsilon else THRESHOLD_ABSOLUTE
-        parts.append(f"#define THRESHOLD ({threshold})\n")
-        if shading == "lit":
-            eps_hit = "u_epsilon * path" if r.relative_epsilon else "u_epsilon"
-            parts.append(f"#define EPSILON_AT_HIT ({eps_hit})\n")
+        if not self.general:
+            threshold = THRESHOLD_RELATIVE if r.relative_epsilon else THRESHOLD_ABSOLUTE
+            parts.append(f"#define THRESHOLD ({threshold})\n")
+            if shading == "lit":
+                eps_hit = "u_epsilon * path" if r.relative_epsilon else "u_epsilon"
+                parts.append(f"#define EPSILON_AT_HIT ({eps_hit})\n")
         parts.append(COMMON)
-
         parts += self.helpers()
 
         if self.root is None:
             sdf = "real scene_sdf(vec3r p) { return real(1e30); }\n"
         else:
             sdf = f"real scene_sdf(vec3r p) {{ return {self.node_function(self.root)}(p); }}\n"
-        needs_material = shading in ("flat", "lit")
+        needs_material = shading in ("flat", "lit", "general")
         material = ""
         if needs_material:
             material = f"int scene_material(vec3r p) {{ return {self.material_expr(self.root, 'p')}; }}\n"
@@ -404,20 +455,28 @@ class Generator:
             parts.append(material)
         parts += [CAMERA, MARCH]
 
-        if shading in ("normals", "lit"):
+        if shading in ("normals", "lit", "general"):
             parts.append(NORMAL)
-        if shading == "normals":
-            parts.append("vec3r shade_normal(vec3r n) { return vec3r(0.5 * (n.x + 1.0), 0.5 * (n.y + 1.0), "
-                         "0.5 * (n.z + 1.0)); }\n")
-        hit_colour = self.lit_parts(parts) if shading == "lit" else HIT_COLOURS[shading]
-        miss = HIT_COLOURS["steps"] if shading == "steps" else "u_background"
+        if shading in ("normals", "general"):
+            parts.append(SHADE_NORMAL)
+        if shading in ("lit", "general"):
+            lit_colour = self.lit_parts(parts)
+        if self.general:
+            parts.append(GENERAL_HIT_COLOUR[self.general])
+            hit_colour, miss = "hit_colour(o, d, p, hit)", f"(u_shading == 2 ? {HIT_COLOURS['steps']} : u_background)"
+        else:
+            hit_colour = lit_colour if shading == "lit" else HIT_COLOURS[shading]
+            miss = HIT_COLOURS["steps"] if shading == "steps" else "u_background"
         parts.append(MAIN.replace("MISS_COLOUR", miss).replace("HIT_COLOUR", hit_colour))
         return "".join(parts)
 
     def lit_parts(self, parts: list[str]) -> str:
-        if self.has_shadows:
+        if self.general:
+            parts += [HARD_SHADOW.replace("real shadow(", "real hard_shadow("),
+                      SOFT_SHADOW.replace("real shadow(", "real soft_shadow("), GENERAL_SHADOW]
+        elif self.has_shadows:
             parts.append(HARD_SHADOW if self.scene.render.shadows == "hard" else SOFT_SHADOW)
-        if any(m.specular > 0.0 for m in self.scene.materials) and self.scene.lights:
+        if self.general or (any(m.specular > 0.0 for m in self.scene.materials) and self.scene.lights):
             parts.append(POW_DOUBLE if self.double else POW_SINGLE)
             parts.append(BLINN_PHONG)
         else:
@@ -437,9 +496,11 @@ class Generator:
         return "lit_surface(p, d, hit.t)"
 
 
-def generate(scene: Scene, precision: str = "single") -> str:
-    """The fragment shader for a scene."""
-    return Generator(scene, precision).source()
+def generate(scene: Scene, precision: str = "single", general: str = "") -> str:
+    """The fragment shader for a scene.  ``general`` ("branching" or "eager") compiles every
+    feature in and picks them at run time from uniforms: the unspecialised baselines of
+    the benchmarks, which render the same image."""
+    return Generator(scene, precision, general).source()
 
 
 def probe_source(scene: Scene) -> str:

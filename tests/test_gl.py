@@ -263,3 +263,24 @@ def test_without_egl_the_gl_engine_says_what_is_missing_and_reference_still_work
     result = subprocess.run([sys.executable, "-m", "raymarch_core", "render", scene, "-o", str(tmp_path / "b.png"),
                              "--size", "8x6"], cwd=ROOT, env=env, capture_output=True, text=True)
     assert result.returncode == 0 and (tmp_path / "b.png").exists()
+
+
+@pytest.mark.parametrize("general", ["branching", "eager"])
+@pytest.mark.parametrize("name", ["lesson1/sphere_mask", "lesson3/soft_shadows", "lesson4/mirrors",
+                                  "lesson5/smooth_blend"])
+def test_unspecialised_shaders_render_the_same_image(general, name):
+    """The benchmark's baselines compute the same pixels, so their timings compare."""
+    scene = load_scene(SCENES / f"{name}.toml").with_render(width=32, height=24)
+    special = generate(scene)
+    unspecialised = generate(scene, general=general)
+    assert len(unspecialised) > len(special)
+    assert gl.render_gl(scene, general=general).data == gl.render_gl(scene).data
+
+
+def test_check_system_names_the_missing_packages(tmp_path):
+    result = subprocess.run(["sh", str(ROOT / "tools" / "check-system.sh"), "no-such-python3.11"],
+                            capture_output=True, text=True)
+    assert result.returncode == 1 and "apt-get install python3.11" in result.stderr
+    result = subprocess.run(["sh", str(ROOT / "tools" / "check-system.sh"), sys.executable, "--gl"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
