@@ -284,3 +284,19 @@ def test_check_system_names_the_missing_packages(tmp_path):
     result = subprocess.run(["sh", str(ROOT / "tools" / "check-system.sh"), sys.executable, "--gl"],
                             capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
+
+
+def test_double_precision_without_fp64_is_refused_clearly(tmp_path):
+    """Mesa can hide an extension (MESA_EXTENSION_OVERRIDE): then a real driver lacks fp64."""
+    env = dict(os.environ, MESA_EXTENSION_OVERRIDE="-GL_ARB_gpu_shader_fp64")
+    scene = str(SCENES / "lesson1" / "sphere_mask.toml")
+    out = tmp_path / "d.exr"
+    result = subprocess.run([sys.executable, "-m", "raymarch_core", "render", scene, "-o", str(out), "--engine",
+                             "gl", "--precision", "double", "--size", "8x6"], cwd=ROOT, env=env,
+                            capture_output=True, text=True)
+    assert result.returncode == 3, result.stderr
+    assert "GL_ARB_gpu_shader_fp64" in result.stderr and "does not offer" in result.stderr
+    assert not out.exists()
+    result = subprocess.run([sys.executable, "-m", "raymarch_core", "render", scene, "-o", str(out), "--engine",
+                             "gl", "--size", "8x6"], cwd=ROOT, env=env, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr  # single precision still works
