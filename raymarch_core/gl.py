@@ -87,6 +87,7 @@ def set_uniforms(prog, scene: Scene, width: int, height: int) -> None:
         "u_focus": length(sub(scene.camera.target, scene.camera.position)),
         "u_background": r.background, "u_epsilon": r.epsilon, "u_max_distance": r.max_distance,
         "u_normal_epsilon": r.normal_epsilon, "u_soft_k": r.soft_shadow_k,
+        "u_relaxation": r.relaxation,
         "u_shading": GENERAL_SETTINGS["u_shading"].index(r.shading),
         "u_shadows": GENERAL_SETTINGS["u_shadows"].index(r.shadows if scene.lights else "none"),
         "u_relative": r.relative_epsilon, "u_max_bounces": r.max_bounces,

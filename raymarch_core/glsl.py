@@ -9,7 +9,8 @@ Python function it mirrors, and computes the same expressions in the same order.
 **Uniforms** (change without recompiling): the camera frame ``u_origin``,
 ``u_right``, ``u_up``, ``u_forward``, ``u_h`` = tan(fov/2), ``u_aspect``, ``u_focus``;
 the image size ``u_size``; ``u_background``; and the march's numbers
-``u_epsilon``, ``u_max_distance``, ``u_normal_epsilon``, ``u_soft_k``.
+``u_epsilon``, ``u_max_distance``, ``u_normal_epsilon``, ``u_soft_k``, ``u_relaxation``
+(the over-relaxed loop is compiled in only when render.relaxation > 1).
 
 **Constants** (baked into the source; a change recompiles): the geometry, the
 transforms, the materials and the lights; and what shapes the code: the shading,
@@ -77,6 +78,7 @@ uniform real u_epsilon;
 uniform real u_max_distance;
 uniform real u_normal_epsilon;
 uniform real u_soft_k;
+uniform real u_relaxation;
 
 layout(location = 0) out vec4 out_colour;  // linear RGB, A = primary hit
 layout(location = 1) out vec4 out_aux;     // Z (t, +inf on a miss), steps
@@ -111,6 +113,35 @@ Hit march(vec3r o, vec3r d, real t_before) {  // march.march
         if (dist < THRESHOLD) return Hit(t, step, HIT);
         t += dist;
         if (t >= u_max_distance) return Hit(t, step, MISS);
+    }
+    return Hit(t, MAX_STEPS, OUT_OF_STEPS);
+}
+"""
+MARCH_RELAXED = """
+const int HIT = 0;
+const int MISS = 1;
+const int OUT_OF_STEPS = 2;
+
+struct Hit { real t; int steps; int status; };
+
+Hit march(vec3r o, vec3r d, real t_before) {  // march.march_relaxed
+    real omega = u_relaxation;
+    real t = 0.0;
+    real step_length = 0.0;
+    real d_prev = 0.0;
+    for (int evaluation = 1; evaluation <= MAX_STEPS; ++evaluation) {
+        real dist = scene_sdf(o + t * d);
+        if (omega > 1.0 && dist + d_prev < step_length) {
+            t += d_prev - step_length;
+            step_length = d_prev;
+            omega = 1.0;
+            continue;
+        }
+        if (dist < THRESHOLD) return Hit(t, evaluation, HIT);
+        step_length = omega * dist;
+        d_prev = dist;
+        t += step_length;
+        if (t >= u_max_distance) return Hit(t, evaluation, MISS);
     }
     return Hit(t, MAX_STEPS, OUT_OF_STEPS);
 }
@@ -453,7 +484,7 @@ class Generator:
         if needs_material:
             parts.append(self.material_constants())
             parts.append(material)
-        parts += [CAMERA, MARCH]
+        parts += [CAMERA, MARCH_RELAXED if self.general or r.relaxation != 1.0 else MARCH]
 
         if shading in ("normals", "lit", "general"):
             parts.append(NORMAL)

@@ -14,6 +14,8 @@ along the ray by exactly that much, again and again:
 ``epsilon`` is absolute, or with ``relative_epsilon`` it grows with the distance
 travelled (epsilon * t): far surfaces cover less of a pixel, so they need less
 precision.
+
+``march_relaxed`` is the over-relaxed variant (``render.relaxation`` = omega > 1).
 """
 
 from __future__ import annotations
@@ -50,4 +52,48 @@ def march(
         t += d
         if t >= max_distance:
             return t, step, MISS
+    return t, max_steps, OUT_OF_STEPS
+
+
+def march_relaxed(
+    sdf: SDF,
+    origin: tuple[float, float, float],
+    direction: tuple[float, float, float],
+    max_steps: int,
+    epsilon: float,
+    max_distance: float,
+    relative: bool = False,
+    t_before: float = 0.0,
+    omega: float = 1.6,
+) -> tuple[float, int, int]:
+    """Over-relaxed sphere tracing (Keinert et al. 2014, "Enhanced Sphere Tracing").
+
+    Step omega * d instead of d (1 <= omega < 2): longer steps along a flat-ish
+    surface.  That is safe only while the unbounding spheres of two successive
+    points overlap: d_prev + d >= step.  When they do not, the step may have jumped
+    over a surface; go back to the previous point, take the plain step d_prev from
+    there, and march plainly (omega = 1) from then on.  Every evaluation counts as
+    a step; a point is tested for a hit only once its sphere passed the overlap test.
+    """
+    ox, oy, oz = origin
+    dx, dy, dz = direction
+    threshold = epsilon * t_before if relative else epsilon
+    grow = epsilon if relative else 0.0
+    t = 0.0
+    step = 0.0
+    d_prev = 0.0
+    for evaluation in range(1, max_steps + 1):
+        d = sdf(ox + t * dx, oy + t * dy, oz + t * dz)
+        if omega > 1.0 and d + d_prev < step:
+            t += d_prev - step  # back to the previous point, plus the plain step
+            step = d_prev
+            omega = 1.0
+            continue
+        if d < threshold + grow * t:
+            return t, evaluation, HIT
+        step = omega * d
+        d_prev = d
+        t += step
+        if t >= max_distance:
+            return t, evaluation, MISS
     return t, max_steps, OUT_OF_STEPS

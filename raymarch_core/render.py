@@ -28,7 +28,7 @@ from math import inf
 from .camera import View, make_view
 from .compile import compile_distance, compile_material, scene_root
 from .light import estimate_normal, hard_shadow, lit, no_shadow, soft_shadow, surface_offset
-from .march import HIT, march
+from .march import HIT, march, march_relaxed
 from .nodes import SDF
 from .reflect import follow_mirrors
 from .scene import Scene
@@ -61,15 +61,27 @@ def view_of(scene: Scene) -> View:
     return make_view(cam.position, cam.target, cam.up, cam.fov, r.width, r.height)
 
 
+def ray_marcher(scene: Scene, sdf: SDF) -> Callable[[Vec3, Vec3, float], tuple[float, int, int]]:
+    """march(origin, direction, path_before) with the scene's settings: plain, or
+    over-relaxed when render.relaxation > 1."""
+    r = scene.render
+    if r.relaxation == 1.0:
+        return lambda o, d, before: march(sdf, o, d, r.max_steps, r.epsilon, r.max_distance,
+                                          r.relative_epsilon, before)
+    return lambda o, d, before: march_relaxed(sdf, o, d, r.max_steps, r.epsilon, r.max_distance,
+                                              r.relative_epsilon, before, r.relaxation)
+
+
 def make_shader(scene: Scene) -> Shader:
     r = scene.render
     sdf = compile_distance(scene_root(scene))
     steps_mode = r.shading == "steps"
     colour_of_hit = _hit_colour(scene, sdf)
     bg = r.background
+    march_ray = ray_marcher(scene, sdf)
 
     def shader(origin: Vec3, d: Vec3) -> tuple[float, float, float, float, float, float]:
-        t, steps, status = march(sdf, origin, d, r.max_steps, r.epsilon, r.max_distance, r.relative_epsilon)
+        t, steps, status = march_ray(origin, d, 0.0)
         if status != HIT:
             if steps_mode:
                 v = steps / r.max_steps
@@ -141,9 +153,7 @@ def _lit_colour(scene: Scene, sdf: SDF) -> HitColour:
     if r.max_bounces == 0 or not any(materials[k].reflectivity > 0.0 for k in used_materials(scene)):
         return lambda o, d, t, steps: surface(_point(o, d, t), d, t)[0]
 
-    def march_on(origin: Vec3, d: Vec3, before: float) -> tuple[float, int, int]:
-        return march(sdf, origin, d, r.max_steps, r.epsilon, r.max_distance, r.relative_epsilon, before)
-
+    march_on = ray_marcher(scene, sdf)
     return lambda o, d, t, steps: follow_mirrors(o, d, t, march_on, surface, r.max_bounces, r.background)
 
 

@@ -60,6 +60,8 @@ class Render:
     relative_epsilon: bool = False
     max_distance: float = 100.0
     normal_epsilon: float = 1e-4
+    relaxation: float = 1.0
+    """omega of over-relaxed sphere tracing, 1 <= omega < 2; 1 is the seed's plain loop."""
 
 
 @dataclass(frozen=True)
@@ -112,6 +114,13 @@ class Scene:
         return replace(self, render=replace(self.render, **changes))
 
 
+def relaxation_factor(value: Any, path: str) -> float:
+    omega = number(value, path)
+    if not 1.0 <= omega < 2.0:
+        raise KeyPathError(path, "an over-relaxation factor omega with 1 <= omega < 2", value)
+    return omega
+
+
 CAMERA_KEYS = {
     "position": (vec3, REQUIRED),
     "target": (vec3, REQUIRED),
@@ -131,6 +140,7 @@ RENDER_KEYS = {
     "relative_epsilon": (boolean, Render.relative_epsilon),
     "max_distance": (positive, Render.max_distance),
     "normal_epsilon": (positive, Render.normal_epsilon),
+    "relaxation": (relaxation_factor, Render.relaxation),
 }
 LIGHT_KEYS = {
     "type": (choice("directional", "point"), REQUIRED),
