@@ -4,7 +4,7 @@
 PYTHON ?= python3.11
 VENV   := .venv
 BIN    := $(VENV)/bin
-EXTRAS := images,gl,dev
+EXTRAS := images,gl,study,dev
 STAMP  := $(VENV)/.installed-$(shell echo $(EXTRAS) | tr , -)
 
 .PHONY: demo test lint bench clean

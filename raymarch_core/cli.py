@@ -4,6 +4,8 @@
     raymarch render SCENE -o OUT  render one scene to PNG or EXR
     raymarch check SCENE          validate a scene and summarise it
     raymarch compare SCENE        reference against gl, pixel for pixel
+    raymarch stress               the stiff and extreme cases, on every engine
+    raymarch study SCENE -o DIR   error against run time, sweeping the accuracy knobs
 
 Exit codes: 0 done, 1 failed a check (or a shader failed to compile), 2 bad input
 (nothing written), 3 a needed part is missing (no OpenGL context), 130 interrupted.
@@ -84,6 +86,36 @@ def build_parser() -> argparse.ArgumentParser:
     check = sub.add_parser("check", help="validate a scene and summarise it")
     check.add_argument("scene", help="scene file (.toml)")
     check.set_defaults(run=run_check)
+
+    stress = sub.add_parser("stress", help="run the stress suite (scenes/stress) on every engine",
+                            description="Render every stress case with every engine, check each case's "
+                                        "condition, and print the table of docs/STABILITY.md. Exits 1 if a "
+                                        "check fails.")
+    stress.add_argument("-o", "--out", default="out/stress", help="folder for the images and table.md")
+    stress.add_argument("--size", default="96x72", metavar="WxH", help="image size (default 96x72)")
+    stress.add_argument("--case", dest="cases", action="append", default=[], metavar="NAME",
+                        help="run only this case (repeatable)")
+    stress.add_argument("--engine", dest="engines", action="append", default=[], metavar="ENGINE",
+                        help="reference, gl-single or gl-double (repeatable; default all three)")
+    stress.add_argument("--workers", type=int, default=None, help="reference: processes (default: all cores)")
+    stress.add_argument("--markdown", help="also write the table, with a header, to this Markdown file")
+    stress.set_defaults(run=run_stress)
+
+    study = sub.add_parser("study", help="sweep the accuracy knobs: error against run time",
+                           description="Vary each accuracy knob alone from the scene's settings, render each "
+                                       "setting with each engine, and write study.csv (row by row), study.png "
+                                       "(log-log error against time, with the Pareto front) and study.md.")
+    study.add_argument("scene", help="scene file (.toml)")
+    study.add_argument("-o", "--out", required=True, help="output folder")
+    study.add_argument("--knob", dest="knobs", action="append", default=[], metavar="NAME=V1,V2,...",
+                       help="sweep this knob over these values (repeatable; default: every knob). Knobs: "
+                            "epsilon, relative_epsilon, max_steps, normal_epsilon, relaxation, resolution")
+    study.add_argument("--engine", dest="engines", action="append", default=[], metavar="ENGINE",
+                       help="reference, gl-single or gl-double (repeatable; default all three)")
+    study.add_argument("--size", default="64x48", metavar="WxH", help="image size (default 64x48)")
+    study.add_argument("--repeats", type=int, default=3, help="timed repeats per gl setting (median; default 3)")
+    study.add_argument("--workers", type=int, default=None, help="reference: processes (default: all cores)")
+    study.set_defaults(run=run_study)
 
     lessons = sub.add_parser("lessons", help="render the lesson scenes (the default job)")
     lessons.add_argument("-o", "--out", default="out", help="output folder (default: out)")
@@ -186,6 +218,107 @@ def run_compare(args: argparse.Namespace) -> int:
     written = write_comparison(reference, gl_frame, disagreement, folder, args.precision, steps_shading)
     print("images       " + ", ".join(str(p) for p in written))
     return 0 if comparison.passed else FAILED
+
+
+def run_stress(args: argparse.Namespace) -> int:
+    from .stress import CASE_NAMES, CASES, ENGINES
+
+    unknown = [c for c in args.cases if c not in CASE_NAMES]
+    if unknown:
+        raise UsageError(f"--case {unknown[0]}: expected one of {', '.join(CASE_NAMES)}")
+    engines = args.engines or list(ENGINES)
+    for engine in engines:
+        if engine not in ENGINES:
+            raise UsageError(f"--engine {engine}: expected one of {', '.join(ENGINES)}")
+    check_workers(args.workers)
+    size = parse_size(args.size)
+    from .image import write_frame
+    from .stress import run_case, table
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    print(f"{'case':<20} {'engine':<10} {'NaN/inf':>7} {'hits off':>9} {'max |dZ|':>9} {'no steps':>8} "
+          f"{'time':>7}  check")
+    for case in CASES:
+        if args.cases and case.name not in args.cases:
+            continue
+        for engine in engines:
+            row, run = run_case(case, engine, size, args.workers)
+            rows.append(row)
+            write_frame(run.frame, out / f"{case.name}-{engine}.png")
+            hits = "n/a" if row.hit_disagreement is None else f"{100 * row.hit_disagreement:.2f}%"
+            depth = "n/a" if row.max_depth_error is None else f"{row.max_depth_error:.1e}"
+            print(f"{row.case:<20} {row.engine:<10} {row.bad:>7} {hits:>9} {depth:>9} "
+                  f"{100 * row.out_of_steps:>7.1f}% {row.seconds:>6.2f}s  {'pass' if row.passed else 'FAIL'}: "
+                  f"{row.detail}")
+    text = table(rows)
+    (out / "table.md").write_text(text + "\n")
+    if args.markdown:
+        from .gl import renderer_name
+
+        Path(args.markdown).write_text(STABILITY_HEADER.format(size=args.size, gl=renderer_name()) + text + "\n")
+    failed = [r for r in rows if not r.passed]
+    print(f"{len(rows) - len(failed)} of {len(rows)} checks passed; images and table.md in {out}/")
+    return FAILED if failed else 0
+
+
+def run_study(args: argparse.Namespace) -> int:
+    from .stress import ENGINES
+    from .study import DEFAULT_KNOBS, StudyError, parse_knob
+
+    try:
+        knobs = dict(parse_knob(k) for k in args.knobs) if args.knobs else dict(DEFAULT_KNOBS)
+    except StudyError as err:
+        raise UsageError(str(err)) from None
+    engines = args.engines or list(ENGINES)
+    for engine in engines:
+        if engine not in ENGINES:
+            raise UsageError(f"--engine {engine}: expected one of {', '.join(ENGINES)}")
+    if args.repeats < 1:
+        raise UsageError(f"--repeats {args.repeats}: expected at least 1")
+    check_workers(args.workers)
+    size = parse_size(args.size)
+    scene = load(args.scene)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"-o {out}: expected a folder")
+    from .study import markdown, plot, relaxation_summary, sweep, write_csv
+
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path = out / "study.csv"
+
+    def show(row: dict) -> None:
+        depth = row.get("depth_p95")
+        print(f"{row['knob']:<17} {row['value']!s:<8} {row['engine']:<10} {row['seconds'] * 1000:8.1f} ms  "
+              f"steps {row['mean_steps']:6.1f}  depth p95 {'' if depth is None else f'{depth:.1e}':>8}  "
+              f"image {row['image_mean']:.1e}", flush=True)
+
+    rows = write_csv(sweep(scene, knobs, engines, args.repeats, args.workers, size), csv_path, show)
+    name = Path(args.scene).stem
+    plot(rows, out / "study.png", f"{name}: error against run time")
+    text = markdown(rows, name)
+    summary = relaxation_summary(rows)
+    if summary:
+        text += "\n\n| engine | relaxation | mean steps vs plain | change in % over 1/255 vs converged |\n"
+        text += "|---|---:|---:|---:|\n" + "\n".join(
+            f"| {e} | {w:g} | {100 * (ratio - 1):+.1f}% | {dp:+.2f} |" for e, w, ratio, dp in summary)
+    (out / "study.md").write_text(text + "\n")
+    print(f"{len(rows)} settings measured: {csv_path}, {out / 'study.png'}, {out / 'study.md'}")
+    return 0
+
+
+STABILITY_HEADER = """# Stability: stiff and extreme cases
+
+Made by `raymarch stress --markdown docs/STABILITY.md` (images {size}, gl on {gl}).
+Each case is a scene in `scenes/stress/` whose header says what it stresses and what
+its check asserts; the checks are in `raymarch_core/stress.py`, and the test suite
+runs them all at 32x24. Columns: pixels with a NaN or an infinity (other than Z on a
+miss), the share of pixels whose hit or miss differs from the analytic ray caster,
+the largest |Z - t_true| on pixels both hit, the share of primary rays out of steps,
+the render time, and the case's check.
+
+"""
 
 
 def render_timed(scene, workers: int | None, progress: bool | None, label: str):

@@ -25,6 +25,7 @@ from .schema import (
     direction,
     integer,
     non_negative,
+    number,
     positive,
     read_table,
     string,

@@ -24,7 +24,15 @@ from raymarch_core.sdf import Box, Plane, Sphere, Torus
 
 gl = pytest.importorskip("raymarch_core.gl")
 
-ALL_SCENES = sorted(SCENES.rglob("*.toml"))
+def parity_scenes():
+    """Every scene, but the stress cases built to be beyond float32 (see stress.CASES)."""
+    from raymarch_core.stress import CASES
+
+    beyond = {f"{c.name}.toml" for c in CASES if not c.float32_parity}
+    return [p for p in sorted(SCENES.rglob("*.toml")) if not (p.parent.name == "stress" and p.name in beyond)]
+
+
+ALL_SCENES = parity_scenes()
 SMALL = {"width": 64, "height": 48}
 
 

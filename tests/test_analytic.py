@@ -1,0 +1,93 @@
+"""The analytic ray caster: exact hits, checked against geometry it does not share."""
+
+from __future__ import annotations
+
+import math
+import random
+
+import pytest
+
+from raymarch_core.analytic import NoGroundTruth, first_hit, real_roots, spans_of
+from raymarch_core.compile import compile_distance
+from raymarch_core.csg import Difference, Intersection, Union
+from raymarch_core.scene import Scene, loads_scene
+from raymarch_core.sdf import Box, Plane, Sphere, Torus
+from raymarch_core.vec import normalize
+
+CAMERA = loads_scene('format = 1\n[camera]\nposition = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n').camera
+rng = random.Random(7)
+
+
+def rays(n=300):
+    for _ in range(n):
+        o = (rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(3, 6))
+        target = (rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5))
+        yield o, normalize(tuple(target[k] - o[k] for k in range(3)))
+
+
+def test_polynomial_roots_are_isolated_and_exact():
+    # (t - 1)(t - 2)(t - 3)(t - 4): four close, well-separated roots
+    c = [1.0, -10.0, 35.0, -50.0, 24.0]
+    assert real_roots(c, -10.0, 10.0) == pytest.approx([1.0, 2.0, 3.0, 4.0], abs=1e-12)
+    assert real_roots([1.0, 0.0, 1.0], -5.0, 5.0) == []  # t^2 + 1
+    assert real_roots(c, 2.5, 10.0) == pytest.approx([3.0, 4.0], abs=1e-12)
+
+
+NODES = [
+    Sphere(center=(0.2, 0.1, 0.0), radius=1.1),
+    Box(center=(0.0, 0.1, 0.2), half_size=(0.8, 0.5, 0.6), rotate=(10.0, 30.0, -20.0), scale=1.2),
+    Torus(center=(0.0, 0.0, 0.0), major_radius=1.0, minor_radius=0.35, axis="y", rotate=(30.0, 0.0, 10.0)),
+    Torus(center=(0.1, 0.0, 0.0), major_radius=0.9, minor_radius=0.3, axis="x", formula="implicit"),
+    Difference(children=(Box(center=(0.0, 0.0, 0.0), half_size=(0.9, 0.9, 0.9)),
+                         Sphere(center=(0.0, 0.0, 0.0), radius=1.15))),
+    Intersection(children=(Sphere(center=(0.0, 0.0, 0.0), radius=1.15),
+                           Box(center=(0.0, 0.0, 0.0), half_size=(0.9, 0.9, 0.9)))),
+    Union(children=(Sphere(center=(-0.5, 0.0, 0.0), radius=0.7), Torus(center=(0.5, 0.0, 0.0),
+                                                                       major_radius=0.6, minor_radius=0.2))),
+]
+
+
+@pytest.mark.parametrize("node", NODES, ids=lambda n: n.type_name)
+def test_exact_hits_lie_on_the_surface_and_nothing_is_nearer(node):
+    """The hit point is on the zero set, and sphere tracing from the eye (with a tiny
+    epsilon) finds the same first surface: no surface is nearer."""
+    f = compile_distance(node)
+    scene = Scene(CAMERA, objects=(node,))
+    hits = 0
+    for o, d in rays():
+        hit = first_hit(scene, o, d)
+        t = 0.0
+        for _ in range(20000):  # a plain sphere trace, as a cross-check
+            dist = f(*(o[k] + t * d[k] for k in range(3)))
+            if dist < 1e-10 or t > 50:
+                break
+            t += dist
+        if hit is None:
+            assert not (dist < 1e-10 and t < 49.0), "the cross-check found a surface the caster missed"
+            continue
+        hits += 1
+        p = tuple(o[k] + hit.t * d[k] for k in range(3))
+        assert abs(f(*p)) < 1e-7
+        assert hit.t == pytest.approx(t, abs=1e-6)
+        n = hit.normal
+        assert math.isclose(sum(v * v for v in n), 1.0, abs_tol=1e-9)
+        assert sum(n[k] * d[k] for k in range(3)) <= 1e-9  # it faces the ray
+    assert hits > 30
+
+
+def test_plane_half_space_and_camera_inside():
+    plane = Plane(normal=(0.0, 1.0, 0.0), offset=0.0)
+    scene = Scene(CAMERA, objects=(plane,))
+    assert first_hit(scene, (0.0, 1.0, 0.0), normalize((0.0, -1.0, -1.0))).t == pytest.approx(math.sqrt(2))
+    assert first_hit(scene, (0.0, 1.0, 0.0), (0.0, 1.0, 0.0)) is None
+    inside = first_hit(scene, (0.0, -1.0, 0.0), (0.0, 1.0, 0.0))
+    assert inside.t == 0.0 and inside.normal is None
+    spans = spans_of(plane, (0.0, 1.0, 0.0), (0.0, -1.0, 0.0), 0)
+    assert spans[0].t_in == pytest.approx(1.0) and spans[0].t_out == math.inf
+
+
+def test_smooth_csg_has_no_ground_truth():
+    node = Union(children=(Sphere(center=(0.0, 0.0, 0.0), radius=1.0), Sphere(center=(1.0, 0.0, 0.0), radius=1.0)),
+                 smooth=0.2)
+    with pytest.raises(NoGroundTruth):
+        first_hit(Scene(CAMERA, objects=(node,)), (0.0, 0.0, 5.0), (0.0, 0.0, -1.0))
