@@ -316,7 +316,16 @@ its check asserts; the checks are in `raymarch_core/stress.py`, and the test sui
 runs them all at 32x24. Columns: pixels with a NaN or an infinity (other than Z on a
 miss), the share of pixels whose hit or miss differs from the analytic ray caster,
 the largest |Z - t_true| on pixels both hit, the share of primary rays out of steps,
-the render time, and the case's check.
+the render time, and the case's check. Every case has zero NaN/inf pixels on every
+engine (a case with any fails its check).
+
+Reading it: a large hit disagreement is the point of some cases. Floors that reach
+the horizon (grazing_plane, scale_*, soft_k_*) have rays that run out of steps before
+they converge (the "out of steps" column); the grazing_plane check predicts which:
+marching toward a plane at grazing angle a from height h0 needs
+ln(epsilon / h0) / ln(1 - sin a) steps. With max_steps = 1 nothing can hit, and with
+epsilon = 0 a hit needs d < 0, which only rounding gives. The checks say what must
+hold all the same.
 
 """
 

@@ -1,0 +1,139 @@
+"""docs/ACCURACY.md: error against run time on the lesson scenes, and what relaxation saves.
+
+    python benchmarks/accuracy.py [--size WxH]
+
+Runs ``raymarch study`` on one scene of each lesson (every knob, every engine),
+puts the plots in docs/images/accuracy/ and the CSVs in docs/accuracy/, measures
+over-relaxation on every lesson scene, and writes docs/ACCURACY.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from reference_speed import machine  # noqa: E402
+
+from raymarch_core import gl  # noqa: E402
+from raymarch_core.cli import lesson_scenes, parse_size  # noqa: E402
+from raymarch_core.compare import compare_frames  # noqa: E402
+from raymarch_core.render import render  # noqa: E402
+from raymarch_core.scene import load_scene  # noqa: E402
+from raymarch_core.stress import ENGINES  # noqa: E402
+from raymarch_core.study import DEFAULT_KNOBS, markdown, plot, relaxation_summary, sweep, write_csv  # noqa: E402
+
+STUDIED = ["lesson1/sphere_mask", "lesson2/primitives", "lesson3/shadows", "lesson4/mirrors",
+           "lesson5/sphere_difference_cube"]
+OMEGAS = [1.2, 1.4, 1.6, 1.8]
+
+
+def relaxation_table(size: tuple[int, int]) -> list[str]:
+    """For every lesson scene: mean steps at each omega against plain stepping, and
+    whether the image stays the same (compare.py's parity rule against omega = 1)."""
+    lines = ["| scene | " + " | ".join(f"omega {w}" for w in OMEGAS) + " | best with the same image |",
+             "|---|" + "---:|" * (len(OMEGAS) + 1)]
+    saved = []
+    for path in lesson_scenes():
+        scene = load_scene(path).with_render(width=size[0], height=size[1])
+        plain = render(scene)
+        base = statistics.mean(plain.channel("steps"))
+        cells, best = [], (0.0, None)
+        for omega in OMEGAS:
+            relaxed = render(scene.with_render(relaxation=omega))
+            change = statistics.mean(relaxed.channel("steps")) / base - 1.0
+            same = compare_frames(plain, relaxed)[0].passed
+            cells.append(f"{100 * change:+.0f}%{'' if same else ' (image differs)'}")
+            if same and change < best[0]:
+                best = (change, omega)
+        saved.append(-best[0])
+        lines.append(f"| {path.parent.name}/{path.stem} | " + " | ".join(cells) + " | "
+                     + (f"{100 * -best[0]:.0f}% fewer at omega {best[1]}" if best[1] else "none") + " |")
+    lines.append("")
+    lines.append(f"Mean over the lesson scenes of the best saving at an unchanged image: "
+                 f"**{100 * statistics.mean(saved):.0f}% fewer steps** (the goal was 25%).")
+    return lines
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", default="64x48")
+    args = parser.parse_args()
+    size = parse_size(args.size)
+    images, data = ROOT / "docs" / "images" / "accuracy", ROOT / "docs" / "accuracy"
+    images.mkdir(parents=True, exist_ok=True)
+    data.mkdir(parents=True, exist_ok=True)
+    doc = [HEADER.format(machine=machine(), gl=gl.renderer_name(), size=args.size,
+                         knobs="\n".join(f"* `{k}`: {', '.join(map(str, v))}" for k, v in DEFAULT_KNOBS.items()))]
+    doc += ["## Over-relaxation", "", RELAXATION, "", *relaxation_table(size), ""]
+    for name in STUDIED:
+        scene = load_scene(ROOT / "scenes" / f"{name}.toml")
+        stem = name.replace("/", "-")
+        print(f"studying {name} ...", flush=True)
+        rows = write_csv(sweep(scene, dict(DEFAULT_KNOBS), list(ENGINES), 3, None, size), data / f"{stem}.csv")
+        plot(rows, images / f"{stem}.png", f"{name}: error against run time ({args.size})")
+        doc += [f"## {name}", "", f"![error against run time, {name}](images/accuracy/{stem}.png)", "",
+                f"The rows: [docs/accuracy/{stem}.csv](accuracy/{stem}.csv).", ""]
+        doc.append(markdown(rows, name))
+        summary = relaxation_summary(rows)
+        doc += ["", "| engine | relaxation | mean steps vs plain | change in % over 1/255 vs converged |",
+                "|---|---:|---:|---:|"]
+        doc += [f"| {e} | {w:g} | {100 * (ratio - 1):+.1f}% | {dp:+.2f} |" for e, w, ratio, dp in summary]
+        doc.append("")
+    (ROOT / "docs" / "ACCURACY.md").write_text("\n".join(doc) + "\n")
+    print("wrote docs/ACCURACY.md")
+
+
+HEADER = """# Accuracy: error against run time
+
+Made by `python benchmarks/accuracy.py` (images {size}; machine: {machine}; gl on {gl}).
+It runs `raymarch study` (see `raymarch_core/study.py`) on one scene of each lesson:
+each knob is varied alone from the scene's own settings, and every setting is rendered
+by the reference (float64), gl float32 and gl float64. The knobs and their values:
+
+{knobs}
+
+The errors are against the analytic ray caster (`raymarch_core/analytic.py`, which
+shares no distance function with the marcher): depth |Z - t_true| on pixels both hit
+(mean, 95th percentile, max), hit/miss disagreement, and the normal's angle error
+(from a render with shading "normals"); and against a converged render (the
+reference with epsilon 1e-7, 4096 steps, normal_epsilon 1e-6). Times are the median
+of 3 renders for gl (1 for the reference), read-back included.
+
+How to read the plots: each point is one setting on one engine; the dashed line is
+the Pareto front, the settings no other beats in both time and error. The y axis is
+the depth error's 95th percentile. Depth errors are measured only where both hit, so
+a very small max_steps looks accurate there while its misses show in the hit column.
+
+What the runs showed on lesson3/shadows at 64x48 (the figures of its table below;
+the other scenes agree in kind):
+
+* `epsilon` sets the depth error in proportion: its 95th percentile is about 10 to
+  15 times epsilon (the 1/cos of grazing incidence on the floor), from 1.5e-1 at
+  epsilon = 1e-2 to 1e-5 at 1e-6; and each decade of epsilon costs about 6 more
+  steps per pixel (28 to 53 over the sweep): logarithmic, as sphere tracing converges
+  geometrically toward a surface it meets head-on.
+* float32 follows float64 in depth error all the way to epsilon = 1e-6 here (t is
+  about 5); the normal is where float32 shows: as normal_epsilon shrinks, cancellation
+  in f(p + h) - f(p - h) grows its angle error from 0.003 degrees at 1e-4 to 0.03 at
+  1e-5 and 0.3 at 1e-6, while float64 stays at 0.001 degrees throughout.
+* `max_steps` caps the grazing rays: at 16 steps 58% of the pixels disagree with the
+  analytic hit, at 256 steps 3% (the far floor, where rays still run out).
+* At this small size the gl engines render each setting about 50 times faster than
+  the reference, at the same errors.
+"""
+
+RELAXATION = """Over-relaxed sphere tracing (`render.relaxation` = omega, Keinert et al. 2014)
+steps omega * d while successive unbounding spheres overlap and falls back to a
+plain step (and omega = 1) when they do not. The table gives the change in mean
+steps per pixel against omega = 1 on every lesson scene (reference, the same in gl),
+and marks the settings whose image is no longer the same under the parity rule of
+docs/PARITY.md."""
+
+
+if __name__ == "__main__":
+    main()
