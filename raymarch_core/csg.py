@@ -123,6 +123,31 @@ class Operator(Node):
             return f"{sr}smin({sa}({a}), {sb}({b}), {lit.num(k)}, {lit.num(0.25 / k)})"
         return self.GLSL_SHARP.format(a=a, b=b)
 
+    # --- the mesh face (see mesh.py): manifold3d booleans, or a level set when smooth
+    def mesh(self, ctx, children):
+        if self.smooth > 0.0:
+            lo, hi = [], []
+            for solid in children:
+                box = solid.bounding_box()
+                lo.append(box[:3])
+                hi.append(box[3:])
+            pad = self.smooth + 8.0 * ctx.tolerance
+            bounds = tuple(min(b[k] for b in lo) - pad for k in range(3)) + tuple(
+                max(b[k] for b in hi) + pad for k in range(3))
+            return ctx.level_set(self.without_transform(), bounds)
+        result = children[0]
+        for solid in children[1:]:
+            result = self.mesh_pair(result, solid)
+        return result
+
+    def without_transform(self) -> Operator:
+        from dataclasses import replace
+
+        return replace(self, scale=1.0, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0))
+
+    def mesh_pair(self, a, b):
+        raise NotImplementedError
+
 
 @register
 @dataclass(frozen=True, kw_only=True)
@@ -131,6 +156,9 @@ class Union(Operator):
 
     type_name: ClassVar[str] = "union"
     GLSL_SHARP: ClassVar[str] = "min({a}, {b})"
+
+    def mesh_pair(self, a, b):
+        return a + b
 
     def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
         def union_pair(x: float, y: float, z: float) -> float:
@@ -151,6 +179,9 @@ class Intersection(Operator):
     signs: ClassVar = (-1.0, -1.0, -1.0)
     GLSL_SHARP: ClassVar[str] = "max({a}, {b})"
 
+    def mesh_pair(self, a, b):
+        return a ^ b
+
     def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
         def intersection_pair(x: float, y: float, z: float) -> float:
             a = f(x, y, z)
@@ -169,6 +200,9 @@ class Difference(Operator):
     type_name: ClassVar[str] = "difference"
     signs: ClassVar = (-1.0, 1.0, -1.0)
     GLSL_SHARP: ClassVar[str] = "max({a}, -({b}))"
+
+    def mesh_pair(self, a, b):
+        return a - b
 
     def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
         def difference_pair(x: float, y: float, z: float) -> float:

@@ -49,6 +49,11 @@ real sd_sphere(vec3r p, vec3r c, real r) {
     def glsl(self, p: str, lit) -> str:
         return f"sd_sphere({p}, {lit.vec(self.center)}, {lit.num(self.radius)})"
 
+    def mesh(self, ctx, children=()):
+        """A geodesic sphere whose segments keep it within the tolerance."""
+        segments = ctx.segments(self.radius, multiple=4)
+        return ctx.m3d.Manifold.sphere(self.radius, segments).translate(self.center)
+
 
 @register
 @dataclass(frozen=True, kw_only=True)
@@ -94,6 +99,10 @@ real sd_box(vec3r p, vec3r c, vec3r b) {
     def glsl(self, p: str, lit) -> str:
         return f"sd_box({p}, {lit.vec(self.center)}, {lit.vec(self.half_size)})"
 
+    def mesh(self, ctx, children=()):
+        size = tuple(2.0 * b for b in self.half_size)
+        return ctx.m3d.Manifold.cube(size, True).translate(self.center)
+
 
 @register
 @dataclass(frozen=True, kw_only=True)
@@ -125,6 +134,12 @@ real sd_plane(vec3r p, vec3r n, real d) {
 
     def glsl(self, p: str, lit) -> str:
         return f"sd_plane({p}, {lit.vec(self.normal)}, {lit.num(self.offset)})"
+
+    def mesh(self, ctx, children=()):
+        """The half-space p . n + d <= 0, clipped to a large cube around the view."""
+        half = ctx.plane_half_size
+        cube = ctx.m3d.Manifold.cube((2.0 * half,) * 3, True).translate(ctx.plane_centre)
+        return cube.trim_by_plane(tuple(-v for v in self.normal), self.offset)
 
 
 @register
@@ -209,6 +224,15 @@ real sd_torus_implicit(vec3r q, real r1, real r2) {
         name = "sd_torus" if self.formula == "exact" else "sd_torus_implicit"
         q = f"({p} - {lit.vec(self.center)}).{self.SWIZZLE[self.axis]}"
         return f"{name}({q}, {lit.num(self.major_radius)}, {lit.num(self.minor_radius)})"
+
+    def mesh(self, ctx, children=()):
+        """A circle of radius r2 at distance r1, revolved about the axis (the same surface
+        for both formulas)."""
+        m3d = ctx.m3d
+        tube = m3d.CrossSection.circle(self.minor_radius, ctx.segments(self.minor_radius))
+        ring = tube.translate((self.major_radius, 0.0)).revolve(ctx.segments(self.major_radius + self.minor_radius))
+        turn = {"z": (0.0, 0.0, 0.0), "y": (-90.0, 0.0, 0.0), "x": (0.0, 90.0, 0.0)}[self.axis]
+        return ring.rotate(turn).translate(self.center)
 
 
 def _across_x(x: float, y: float, z: float) -> tuple[float, float, float]:

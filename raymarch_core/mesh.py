@@ -1,0 +1,94 @@
+"""Scene -> manifold3d meshes: the third mirror (for the Blender add-on and mesh tests).
+
+Standard library only: the manifold3d module is handed in, so importing this file
+needs nothing.  Each node type builds its own mesh (its ``mesh`` method, next to its
+SDF and GLSL in sdf.py and csg.py); this module applies the transforms in the
+scene's order (scale, rotate X then Y then Z, translate: manifold's own order) and
+chooses the tessellation.
+
+The tessellation tolerance is the largest distance allowed between the mesh and
+the true surface.  A circle of radius r cut into n straight segments strays from it
+by r (1 - cos(pi / n)), so n = ceil(pi / acos(1 - tolerance / r)).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from .compile import compile_distance
+from .nodes import Node
+from .scene import Scene
+from .vec import length, sub
+
+DEFAULT_TOLERANCE = 0.002
+
+
+class MeshError(RuntimeError):
+    """manifold3d could not build a node; the message names it."""
+
+
+@dataclass
+class MeshContext:
+    m3d: Any
+    """the manifold3d module"""
+    tolerance: float
+    plane_half_size: float
+    """Planes become slabs clipped to a cube this big around the camera's target."""
+    plane_centre: tuple[float, float, float]
+
+    def segments(self, radius: float, multiple: int = 1) -> int:
+        """Segments for a circle of this radius within the tolerance (a multiple of ``multiple``)."""
+        if self.tolerance >= radius:
+            n = 8
+        else:
+            n = math.ceil(math.pi / math.acos(1.0 - self.tolerance / radius))
+        n = max(n, 8)
+        return -(-n // multiple) * multiple
+
+    def level_set(self, node: Node, bounds: tuple[float, ...]):
+        """A mesh of an SDF's zero set (manifold's level_set counts positive as inside)."""
+        f = compile_distance(node)
+        size = max(bounds[3] - bounds[0], bounds[4] - bounds[1], bounds[5] - bounds[2])
+        edge = max(size / 96.0, 4.0 * self.tolerance)
+        return self.m3d.Manifold.level_set(lambda x, y, z: -f(x, y, z), list(bounds), edge, 0.0, self.tolerance)
+
+
+def context_for(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE) -> MeshContext:
+    cam = scene.camera
+    reach = min(scene.render.max_distance, max(10.0, 4.0 * length(sub(cam.target, cam.position))))
+    return MeshContext(m3d, tolerance, reach, cam.target)
+
+
+def build(node: Node, ctx: MeshContext):
+    """The manifold of a node and all below it, transformed."""
+    children = [build(child, ctx) for child in node.children]
+    solid = node.mesh(ctx, children)
+    status = solid.status()
+    if status != ctx.m3d.Error.NoError:
+        raise MeshError(f"manifold3d could not build the {node.type_name}: {status}")
+    return place(solid, node)
+
+
+def place(solid, node: Node):
+    """Apply a node's transform to a manifold: scale, rotate (X, Y, Z), translate."""
+    if node.scale != 1.0:
+        solid = solid.scale((node.scale, node.scale, node.scale))
+    if node.rotate != (0.0, 0.0, 0.0):
+        solid = solid.rotate(node.rotate)
+    if node.translate != (0.0, 0.0, 0.0):
+        solid = solid.translate(node.translate)
+    return solid
+
+
+def build_scene(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE) -> list:
+    """One manifold per top-level object."""
+    ctx = context_for(scene, m3d, tolerance)
+    solids = []
+    for k, obj in enumerate(scene.objects):
+        try:
+            solids.append(build(obj, ctx))
+        except MeshError as err:
+            raise MeshError(f"objects[{k}]: {err}") from None
+    return solids
