@@ -80,12 +80,31 @@ def build_parser() -> argparse.ArgumentParser:
                                          "when over the tolerance (see raymarch_core/compare.py).")
     compare.add_argument("scene", help="scene file (.toml)")
     compare.add_argument("-o", "--out", default=None, help="folder for the images (default: out/compare/SCENE)")
+    compare.add_argument("--against", choices=("gl", "mesh", "blender"), default="gl",
+                         help="gl: the GLSL fast path (default); mesh: manifold3d ray casts of the meshes the "
+                              "Blender add-on builds; blender: those, plus a Blender render side by side")
+    compare.add_argument("--blender-engine", choices=("CYCLES", "WORKBENCH"), default="CYCLES",
+                         help="with --against blender: the render engine (default CYCLES)")
     add_render_options(compare)
     compare.set_defaults(run=run_compare)
 
     check = sub.add_parser("check", help="validate a scene and summarise it")
     check.add_argument("scene", help="scene file (.toml)")
     check.set_defaults(run=run_check)
+
+    blender = sub.add_parser("blender", help="build a scene in Blender (bpy) and save it, optionally render it",
+                             description="Build SCENE as manifold3d meshes with the real bpy module (in "
+                                         ".venv-blender, made by `make blender-env`), save OUT.blend, and "
+                                         "optionally render the camera's view.")
+    blender.add_argument("scene", help="scene file (.toml)")
+    blender.add_argument("-o", "--output", required=True, help="the .blend file to write")
+    blender.add_argument("--render", help="also render to this PNG")
+    blender.add_argument("--engine", choices=("CYCLES", "WORKBENCH"), default="CYCLES")
+    blender.add_argument("--booleans", choices=("MANIFOLD3D", "MANIFOLD", "EXACT"), default="MANIFOLD3D",
+                         help="CSG with manifold3d (default) or Blender's Boolean modifier with this solver")
+    blender.add_argument("--size", metavar="WxH", help="render size, overriding the scene's")
+    blender.add_argument("--samples", type=int, default=32, help="Cycles samples (default 32)")
+    blender.set_defaults(run=run_blender)
 
     stress = sub.add_parser("stress", help="run the stress suite (scenes/stress) on every engine",
                             description="Render every stress case with every engine, check each case's "
@@ -199,15 +218,88 @@ def check_workers(workers: int | None) -> None:
         raise UsageError(f"--workers {workers}: expected at least 1")
 
 
+def blender_python() -> Path:
+    """The Python of the Blender environment (bpy pins numpy 1.26, so it lives apart)."""
+    import os
+
+    path = Path(os.environ.get("RAYMARCH_BLENDER_PYTHON", project_root() / ".venv-blender" / "bin" / "python"))
+    if not path.exists():
+        from .gl import GLUnavailableError
+
+        raise GLUnavailableError(f"the Blender environment is missing ({path}): run `make blender-env`, or set "
+                                 "RAYMARCH_BLENDER_PYTHON to a Python with bpy and manifold3d")
+    return path
+
+
+def call_blender(arguments: list[str]) -> int:
+    import os
+    import subprocess
+
+    env = dict(os.environ, PYTHONPATH=str(project_root()))
+    return subprocess.call([str(blender_python()), "-m", "blender_addon.headless", *arguments],
+                           cwd=project_root(), env=env)
+
+
+def run_blender(args: argparse.Namespace) -> int:
+    load(args.scene)  # the same validation first, with its message and exit code 2
+    arguments = [str(Path(args.scene).resolve()), "-o", str(Path(args.output).resolve()), "--engine", args.engine,
+                 "--booleans", args.booleans, "--samples", str(args.samples)]
+    if args.render:
+        arguments += ["--render", str(Path(args.render).resolve())]
+    if args.size:
+        parse_size(args.size)
+        arguments += ["--size", args.size]
+    return call_blender(arguments)
+
+
+def run_compare_mesh(args: argparse.Namespace, scene, folder: Path) -> int:
+    import manifold3d
+    import numpy as np
+
+    from .compare import heatmap
+    from .image import frame_array, read_image, srgb_encode, write_pixels
+    from .mesh import build_scene
+    from .meshcheck import compare_mesh, mesh_depth
+
+    start = time.perf_counter()
+    solids = build_scene(scene, manifold3d)
+    built = time.perf_counter() - start
+    reference, seconds = render_timed(scene, args.workers, args.progress, label=Path(args.scene).name)
+    result, disagreement = compare_mesh(reference, mesh_depth(scene, solids), scene.render.max_steps)
+    print(f"{args.scene}: the marcher against manifold3d meshes ({built:.2f} s to build), "
+          f"{scene.render.width}x{scene.render.height}")
+    print(result.report())
+    folder.mkdir(parents=True, exist_ok=True)
+    panels = [srgb_encode(frame_array(reference)[..., :3])]
+    if args.against == "blender":
+        png = folder / "blender.png"
+        code = call_blender([str(Path(args.scene).resolve()), "-o", str((folder / "scene.blend").resolve()),
+                             "--render", str(png.resolve()), "--engine", args.blender_engine, "--size",
+                             f"{scene.render.width}x{scene.render.height}"])
+        if code:
+            return code
+        panels.append(read_image(png)[0][..., :3].astype(np.uint8))
+    band = np.zeros(disagreement.shape, dtype=bool)
+    panels.append(heatmap(disagreement, band, 4.0 * scene.render.epsilon + 0.01))
+    write_pixels(np.concatenate(panels, axis=1), folder / "side_by_side.png", ("R", "G", "B"))
+    print(f"images       {folder / 'side_by_side.png'} (marcher | "
+          + ("Blender | " if args.against == "blender" else "") + "mesh against marched depth)")
+    print(f"time         marcher {seconds:.2f} s")
+    return 0
+
+
 def run_compare(args: argparse.Namespace) -> int:
     from .compare import compare_frames, write_comparison
-    from .gl import renderer_name, time_gl
 
     scene = load(args.scene, parse_overrides(args.overrides, args.size))
     check_workers(args.workers)
     folder = Path(args.out) if args.out else Path("out") / "compare" / Path(args.scene).stem
     if folder.exists() and not folder.is_dir():
         raise UsageError(f"-o {folder}: expected a folder")
+    if args.against != "gl":
+        return run_compare_mesh(args, scene, folder)
+    from .gl import renderer_name, time_gl
+
     gl_frame, gl_seconds = time_gl(scene, args.precision, repeats=3)
     reference, reference_seconds = render_timed(scene, args.workers, args.progress, label=Path(args.scene).name)
     steps_shading = scene.render.shading == "steps"

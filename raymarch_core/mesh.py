@@ -20,9 +20,8 @@ from typing import Any
 from .compile import compile_distance
 from .nodes import Node
 from .scene import Scene
-from .vec import length, sub
 
-DEFAULT_TOLERANCE = 0.002
+DEFAULT_TOLERANCE = 0.0005
 
 
 class MeshError(RuntimeError):
@@ -35,7 +34,8 @@ class MeshContext:
     """the manifold3d module"""
     tolerance: float
     plane_half_size: float
-    """Planes become slabs clipped to a cube this big around the camera's target."""
+    """Planes become slabs clipped to a cube of this half-size around the camera: all the
+    marcher can reach (max_distance)."""
     plane_centre: tuple[float, float, float]
 
     def segments(self, radius: float, multiple: int = 1) -> int:
@@ -56,9 +56,7 @@ class MeshContext:
 
 
 def context_for(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE) -> MeshContext:
-    cam = scene.camera
-    reach = min(scene.render.max_distance, max(10.0, 4.0 * length(sub(cam.target, cam.position))))
-    return MeshContext(m3d, tolerance, reach, cam.target)
+    return MeshContext(m3d, tolerance, scene.render.max_distance, scene.camera.position)
 
 
 def build(node: Node, ctx: MeshContext):
