@@ -4,18 +4,34 @@
 PYTHON ?= python3.11
 VENV   := .venv
 BIN    := $(VENV)/bin
-EXTRAS := images,gl,study,dev
+EXTRAS := images,gl,study,mesh,dev
 STAMP  := $(VENV)/.installed-$(shell echo $(EXTRAS) | tr , -)
+# bpy from PyPI pins numpy 1.26 while OpenImageIO wants numpy 2: Blender gets its own environment.
+BLENDER_VENV  := .venv-blender
+BLENDER_STAMP := $(BLENDER_VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test lint bench blender-env extension clean
 
 demo: $(STAMP)
 	$(BIN)/raymarch
 
-test: $(STAMP)
+test: $(STAMP) $(BLENDER_STAMP)
 	@tools/check-system.sh $(PYTHON) --gl
-	$(BIN)/ruff check raymarch_core tests benchmarks tools
+	$(BIN)/ruff check raymarch_core tests benchmarks tools blender_addon
 	$(BIN)/python -m pytest -n 2
+	$(BLENDER_VENV)/bin/python -m pytest -n 2 tests/blender
+
+blender-env: $(BLENDER_STAMP)
+
+$(BLENDER_STAMP): pyproject.toml
+	@tools/check-system.sh $(PYTHON)
+	$(PYTHON) -m venv $(BLENDER_VENV)
+	$(BLENDER_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(BLENDER_VENV)/bin/python -m pip install --quiet -e ".[blender]" pytest pytest-xdist
+	@touch $@
+
+extension: $(STAMP)
+	$(BIN)/python tools/build_extension.py
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/reference_speed.py
@@ -29,4 +45,4 @@ $(STAMP): pyproject.toml
 	@touch $@
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .hypothesis
+	rm -rf $(VENV) $(BLENDER_VENV) out dist .pytest_cache .hypothesis

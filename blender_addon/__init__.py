@@ -19,7 +19,7 @@ class IMPORT_SCENE_OT_raymarch(bpy.types.Operator, ImportHelper):  # noqa: N801 
 
     bl_idname = "import_scene.raymarch"
     bl_label = "Import Ray-march scene"
-    bl_options = {"REGISTER", "UNDO"}
+    bl_options = {"REGISTER", "UNDO"}  # noqa: RUF012 - the form Blender reads
 
     filename_ext = ".toml"
     filter_glob: StringProperty(default="*.toml", options={"HIDDEN"})
@@ -29,8 +29,9 @@ class IMPORT_SCENE_OT_raymarch(bpy.types.Operator, ImportHelper):  # noqa: N801 
                ("MANIFOLD", "Boolean modifier (Manifold)", "Blender's Boolean modifier, Manifold solver"),
                ("EXACT", "Boolean modifier (Exact)", "Blender's Boolean modifier, Exact solver")],
         default="MANIFOLD3D")
-    tolerance: FloatProperty(name="Tessellation tolerance", default=mesh.DEFAULT_TOLERANCE, min=1e-5, max=1.0,
-                             description="Largest distance between the mesh and the true surface")
+    tolerance: FloatProperty(name="Tessellation tolerance", default=mesh.DEFAULT_TOLERANCE, min=1e-6, max=0.1,
+                             description="Largest distance between the mesh and the true surface, relative to "
+                                         "the camera's distance from its target")
 
     def execute(self, context):
         try:

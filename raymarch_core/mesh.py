@@ -7,8 +7,10 @@ scene's order (scale, rotate X then Y then Z, translate: manifold's own order) a
 chooses the tessellation.
 
 The tessellation tolerance is the largest distance allowed between the mesh and
-the true surface.  A circle of radius r cut into n straight segments strays from it
-by r (1 - cos(pi / n)), so n = ceil(pi / acos(1 - tolerance / r)).
+the true surface, relative to the camera's distance from its target (so a scene and
+the same scene scaled by 1000 get the same meshes, scaled): tolerance 1e-4 at a
+camera 5 units away allows 5e-4.  A circle of radius r cut into n straight segments
+strays from it by r (1 - cos(pi / n)), so n = ceil(pi / acos(1 - tolerance / r)).
 """
 
 from __future__ import annotations
@@ -20,8 +22,11 @@ from typing import Any
 from .compile import compile_distance
 from .nodes import Node
 from .scene import Scene
+from .vec import length, sub
 
-DEFAULT_TOLERANCE = 0.0005
+DEFAULT_TOLERANCE = 1e-4
+"""Relative to the camera's distance from its target."""
+MAX_SEGMENTS = 1024
 
 
 class MeshError(RuntimeError):
@@ -33,6 +38,7 @@ class MeshContext:
     m3d: Any
     """the manifold3d module"""
     tolerance: float
+    """Absolute: the largest distance from the mesh to the surface, in world units."""
     plane_half_size: float
     """Planes become slabs clipped to a cube of this half-size around the camera: all the
     marcher can reach (max_distance)."""
@@ -40,12 +46,8 @@ class MeshContext:
 
     def segments(self, radius: float, multiple: int = 1) -> int:
         """Segments for a circle of this radius within the tolerance (a multiple of ``multiple``)."""
-        if self.tolerance >= radius:
-            n = 8
-        else:
-            n = math.ceil(math.pi / math.acos(1.0 - self.tolerance / radius))
-        n = max(n, 8)
-        return -(-n // multiple) * multiple
+        n = 8 if self.tolerance >= radius else max(8, math.ceil(math.pi / math.acos(1.0 - self.tolerance / radius)))
+        return -(-min(n, MAX_SEGMENTS) // multiple) * multiple
 
     def level_set(self, node: Node, bounds: tuple[float, ...]):
         """A mesh of an SDF's zero set (manifold's level_set counts positive as inside)."""
@@ -56,7 +58,9 @@ class MeshContext:
 
 
 def context_for(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE) -> MeshContext:
-    return MeshContext(m3d, tolerance, scene.render.max_distance, scene.camera.position)
+    """``tolerance`` is relative (see the module text)."""
+    reach = length(sub(scene.camera.target, scene.camera.position))
+    return MeshContext(m3d, tolerance * reach, scene.render.max_distance, scene.camera.position)
 
 
 def build(node: Node, ctx: MeshContext):

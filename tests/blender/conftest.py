@@ -1,0 +1,20 @@
+"""These tests run with the real bpy module (`make test` runs them in .venv-blender)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+sys.path.insert(0, str(ROOT))
+
+bpy = pytest.importorskip("bpy")
+
+
+@pytest.fixture
+def fresh():
+    """An empty Blender file."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    return bpy.context.scene

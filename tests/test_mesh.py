@@ -1,0 +1,108 @@
+"""The third mirror without Blender: manifold3d meshes against the marcher, and the add-on's shape."""
+
+from __future__ import annotations
+
+import ast
+import math
+import sys
+import tomllib
+
+import pytest
+from conftest import ROOT, SCENES
+
+from raymarch_core.cli import main
+from raymarch_core.csg import Operator
+from raymarch_core.nodes import NODE_TYPES
+from raymarch_core.render import render
+from raymarch_core.scene import load_scene
+
+ADDON = ROOT / "blender_addon"
+
+
+def csg_scenes():
+    return [p for p in sorted(SCENES.rglob("*.toml"))
+            if any(isinstance(n, Operator) for n in load_scene(p).nodes())]
+
+
+@pytest.mark.parametrize("path", csg_scenes(), ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_mesh_silhouette_matches_the_marched_hit_mask(path):
+    manifold3d = pytest.importorskip("manifold3d")
+    from raymarch_core.mesh import build_scene
+    from raymarch_core.meshcheck import compare_mesh, mesh_depth
+
+    scene = load_scene(path).with_render(width=160, height=120)
+    result, _ = compare_mesh(render(scene), mesh_depth(scene, build_scene(scene, manifold3d)),
+                             scene.render.max_steps)
+    assert result.iou_resolved >= 0.99, result.report()
+    scale = math.dist(scene.camera.position, scene.camera.target)
+    assert result.depth_mean < 2e-3 * scale, result.report()
+
+
+def test_every_node_type_has_a_mesh_face():
+    for name, cls in NODE_TYPES.items():
+        assert callable(getattr(cls, "mesh", None)), name
+        if issubclass(cls, Operator):
+            assert "mesh_pair" in cls.__dict__, name
+
+
+def test_the_addon_imports_no_numpy():
+    allowed = {"bpy", "bmesh", "mathutils", "bpy_extras", "manifold3d", "raymarch_core", "blender_addon"}
+    for path in ADDON.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0:
+                names = [node.module]
+            for name in names:
+                top = name.split(".")[0]
+                assert top in allowed or top in sys.stdlib_module_names, f"{path.name} imports {name}"
+                assert top != "numpy"
+
+
+def test_manifest_fields_and_wheels():
+    manifest = tomllib.loads((ADDON / "blender_manifest.toml").read_text())
+    assert manifest["schema_version"] == "1.0.0"
+    assert tuple(int(v) for v in manifest["blender_version_min"].split(".")[:2]) >= (4, 2)
+    assert manifest["type"] == "add-on" and manifest["id"].isidentifier()
+    for wheel in manifest["wheels"]:
+        assert wheel.startswith("./wheels/manifold3d-") and "cp311" in wheel and wheel.endswith(".whl")
+
+
+def test_build_step_produces_the_extension_zip(tmp_path):
+    import subprocess
+    import zipfile
+
+    subprocess.run([sys.executable, str(ROOT / "tools" / "build_extension.py"), "-o", str(tmp_path)], check=True)
+    archive = next(tmp_path.glob("*.zip"))
+    names = set(zipfile.ZipFile(archive).namelist())
+    manifest = tomllib.loads((ADDON / "blender_manifest.toml").read_text())
+    assert "blender_manifest.toml" in names and "__init__.py" in names
+    assert {w.removeprefix("./") for w in manifest["wheels"]} <= names
+    assert {"raymarch_core/scene.py", "raymarch_core/sdf.py", "raymarch_core/mesh.py"} <= names
+    assert not any("__pycache__" in n for n in names)
+
+
+def test_compare_against_mesh_reports_iou_and_depth(tmp_path, capsys):
+    pytest.importorskip("manifold3d")
+    code = main(["compare", str(SCENES / "lesson5" / "sphere_union_cube.toml"), "--against", "mesh", "--size",
+                 "48x36", "-o", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    assert "silhouette IoU" in out and "|t_mesh - Z|" in out
+    assert (tmp_path / "side_by_side.png").exists()
+
+
+def test_blender_command_without_its_environment_says_how_to_make_it(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("RAYMARCH_BLENDER_PYTHON", str(tmp_path / "no-python"))
+    code = main(["blender", str(SCENES / "lesson1" / "sphere_mask.toml"), "-o", str(tmp_path / "a.blend")])
+    assert code == 3
+    assert "make blender-env" in capsys.readouterr().err
+    assert not (tmp_path / "a.blend").exists()
+
+
+def test_blender_command_refuses_a_bad_scene_first(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("format = 1\n")
+    assert main(["blender", str(bad), "-o", str(tmp_path / "a.blend")]) == 2
+    assert "camera" in capsys.readouterr().err
