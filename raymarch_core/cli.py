@@ -272,10 +272,13 @@ def run_compare_mesh(args: argparse.Namespace, scene, folder: Path) -> int:
     folder.mkdir(parents=True, exist_ok=True)
     panels = [srgb_encode(frame_array(reference)[..., :3])]
     if args.against == "blender":
+        import tempfile
+
         png = folder / "blender.png"
-        code = call_blender([str(Path(args.scene).resolve()), "-o", str((folder / "scene.blend").resolve()),
-                             "--render", str(png.resolve()), "--engine", args.blender_engine, "--size",
-                             f"{scene.render.width}x{scene.render.height}"])
+        with tempfile.TemporaryDirectory() as scratch:
+            code = call_blender([str(Path(args.scene).resolve()), "-o", str(Path(scratch) / "scene.blend"),
+                                 "--render", str(png.resolve()), "--engine", args.blender_engine, "--size",
+                                 f"{scene.render.width}x{scene.render.height}"])
         if code:
             return code
         panels.append(read_image(png)[0][..., :3].astype(np.uint8))

@@ -8,7 +8,7 @@ import pytest
 
 # tests/blender needs the real bpy module, which lives in its own environment
 # (.venv-blender: bpy pins numpy 1.26); `make test` runs them there.
-collect_ignore_glob = [] if importlib.util.find_spec("bpy") else ["blender/*"]
+collect_ignore = [] if importlib.util.find_spec("bpy") else ["blender"]
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = ROOT / "scenes"
