@@ -63,13 +63,14 @@ def context_for(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE) -> Mesh
     return MeshContext(m3d, tolerance * reach, scene.render.max_distance, scene.camera.position)
 
 
-def build(node: Node, ctx: MeshContext):
-    """The manifold of a node and all below it, transformed."""
-    children = [build(child, ctx) for child in node.children]
+def build(node: Node, ctx: MeshContext, path: str = "node"):
+    """The manifold of a node and all below it, transformed.  ``path`` names the node
+    (objects[2].children[0]) in the error if manifold3d fails."""
+    children = [build(child, ctx, f"{path}.children[{k}]") for k, child in enumerate(node.children)]
     solid = node.mesh(ctx, children)
     status = solid.status()
     if status != ctx.m3d.Error.NoError:
-        raise MeshError(f"manifold3d could not build the {node.type_name}: {status}")
+        raise MeshError(f"{path}: manifold3d could not build this {node.type_name}: {status.name}")
     return place(solid, node)
 
 
@@ -89,8 +90,5 @@ def build_scene(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE) -> list
     ctx = context_for(scene, m3d, tolerance)
     solids = []
     for k, obj in enumerate(scene.objects):
-        try:
-            solids.append(build(obj, ctx))
-        except MeshError as err:
-            raise MeshError(f"objects[{k}]: {err}") from None
+        solids.append(build(obj, ctx, f"{scene.source}: objects[{k}]"))
     return solids

@@ -106,3 +106,30 @@ def test_blender_command_refuses_a_bad_scene_first(tmp_path, capsys):
     bad.write_text("format = 1\n")
     assert main(["blender", str(bad), "-o", str(tmp_path / "a.blend")]) == 2
     assert "camera" in capsys.readouterr().err
+
+
+def test_a_failed_manifold_names_the_node():
+    manifold3d = pytest.importorskip("manifold3d")
+    import dataclasses
+
+    import numpy as np
+
+    from raymarch_core.csg import Union
+    from raymarch_core.mesh import MeshError, build_scene
+    from raymarch_core.scene import Scene
+    from raymarch_core.sdf import Sphere
+
+    @dataclasses.dataclass(frozen=True, kw_only=True)
+    class OpenSphere(Sphere):
+        """A sphere whose mesh face returns a single triangle: not a closed solid."""
+
+        def mesh(self, ctx, children=()):
+            verts = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], dtype=np.float32)
+            return ctx.m3d.Manifold(ctx.m3d.Mesh(verts, np.array([[0, 1, 2]], dtype=np.uint32)))
+
+    camera = load_scene(SCENES / "lesson1" / "sphere_mask.toml").camera
+    node = Union(children=(Sphere(center=(0.0, 0.0, 0.0), radius=1.0),
+                           OpenSphere(center=(0.0, 0.0, 0.0), radius=1.0)))
+    with pytest.raises(MeshError, match=r"scene.toml: objects\[0\]\.children\[1\]: manifold3d could not build "
+                                        r"this sphere: NotManifold"):
+        build_scene(Scene(camera, objects=(node,), source="scene.toml"), manifold3d)
