@@ -4,7 +4,7 @@
 PYTHON ?= python3.11
 VENV   := .venv
 BIN    := $(VENV)/bin
-EXTRAS := images,gl,study,mesh,dev
+EXTRAS := images,gl,study,mesh,preview,dev
 STAMP  := $(VENV)/.installed-$(shell echo $(EXTRAS) | tr , -)
 # bpy from PyPI pins numpy 1.26 while OpenImageIO wants numpy 2: Blender gets its own environment.
 BLENDER_VENV  := .venv-blender
@@ -16,7 +16,7 @@ demo: $(STAMP)
 	$(BIN)/raymarch
 
 test: $(STAMP) $(BLENDER_STAMP)
-	@tools/check-system.sh $(PYTHON) --gl
+	@tools/check-system.sh $(PYTHON) --gl --window
 	$(BIN)/ruff check raymarch_core tests benchmarks tools blender_addon
 	$(BIN)/python -m pytest -n 2
 	$(BLENDER_VENV)/bin/python -m pytest -n 2 tests/blender
@@ -36,6 +36,7 @@ extension: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/reference_speed.py
 	$(BIN)/python benchmarks/gl_speed.py
+	$(BIN)/python benchmarks/preview_fps.py
 
 $(STAMP): pyproject.toml
 	@tools/check-system.sh $(PYTHON)

@@ -6,6 +6,7 @@
     raymarch compare SCENE        reference against gl, pixel for pixel
     raymarch stress               the stiff and extreme cases, on every engine
     raymarch study SCENE -o DIR   error against run time, sweeping the accuracy knobs
+    raymarch preview SCENE        the scene live in a window: orbit, switch stages and views
 
 Exit codes: 0 done, 1 failed a check (or a shader failed to compile), 2 bad input
 (nothing written), 3 a needed part is missing (no OpenGL context), 130 interrupted.
@@ -105,6 +106,18 @@ def build_parser() -> argparse.ArgumentParser:
     blender.add_argument("--size", metavar="WxH", help="render size, overriding the scene's")
     blender.add_argument("--samples", type=int, default=32, help="Cycles samples (default 32)")
     blender.set_defaults(run=run_blender)
+
+    preview = sub.add_parser("preview", help="open the scene in a live window (moderngl-window)",
+                             description="Render SCENE's shader live in a window: drag to orbit, scroll to "
+                                         "zoom; 1-6 shading, S shadows, B/N bounces, X relaxation, F precision, "
+                                         "R reload, P screenshot, W write the view, H help.")
+    preview.add_argument("scene", help="scene file (.toml)")
+    preview.add_argument("--size", default="640x480", metavar="WxH", help="window size (default 640x480)")
+    preview.add_argument("-o", "--out", default="out/preview", help="folder for screenshots")
+    preview.add_argument("--backend", choices=("pyglet", "glfw"), default="pyglet", help="window library")
+    preview.add_argument("--benchmark", type=int, default=0, metavar="N",
+                         help="draw N frames, print the mean frame time and close")
+    preview.set_defaults(run=run_preview)
 
     stress = sub.add_parser("stress", help="run the stress suite (scenes/stress) on every engine",
                             description="Render every stress case with every engine, check each case's "
@@ -313,6 +326,19 @@ def run_compare(args: argparse.Namespace) -> int:
     written = write_comparison(reference, gl_frame, disagreement, folder, args.precision, steps_shading)
     print("images       " + ", ".join(str(p) for p in written))
     return 0 if comparison.passed else FAILED
+
+
+def run_preview(args: argparse.Namespace) -> int:
+    size = parse_size(args.size)
+    load(args.scene)  # a missing or broken scene: its message and exit code 2, before any window
+    try:
+        from .preview import run
+    except ImportError as err:
+        from .gl import GLUnavailableError
+
+        raise GLUnavailableError(f"the preview needs moderngl-window, pyglet and Pillow: pip install "
+                                 f"'raymarch-workbook[preview]' ({err})") from None
+    return run(args.scene, size, args.out, args.backend, args.benchmark)
 
 
 def run_stress(args: argparse.Namespace) -> int:

@@ -51,20 +51,23 @@ def renderer_name() -> str:
     return f"{info['GL_RENDERER']} ({info['GL_VERSION']})"
 
 
-_programs: dict[str, object] = {}
+_programs: dict[tuple[int, str], object] = {}
 
 
-def program(source: str):
-    """Compile (or fetch from the cache) the program for a fragment shader source."""
-    if source not in _programs:
-        ctx = context()
+def program(source: str, ctx=None):
+    """Compile (or fetch from the cache) the program for a fragment shader source, in the
+    headless context or in ``ctx`` (the preview's window)."""
+    ctx = ctx or context()
+    key = (id(ctx), source)
+    if key not in _programs:
         if "GL_ARB_gpu_shader_fp64" in source and FP64 not in ctx.extensions:
-            raise GLUnavailableError(f"--precision double needs {FP64}, which {renderer_name()} does not offer")
+            name = f"{ctx.info['GL_RENDERER']} ({ctx.info['GL_VERSION']})"
+            raise GLUnavailableError(f"--precision double needs {FP64}, which {name} does not offer")
         try:
-            _programs[source] = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=source)
+            _programs[key] = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=source)
         except Exception as err:
             raise ShaderError(explain_compile_error(str(err), source)) from None
-    return _programs[source]
+    return _programs[key]
 
 
 def explain_compile_error(message: str, source: str, around: int = 3) -> str:

@@ -289,7 +289,7 @@ def test_check_system_names_the_missing_packages(tmp_path):
     result = subprocess.run(["sh", str(ROOT / "tools" / "check-system.sh"), "no-such-python3.11"],
                             capture_output=True, text=True)
     assert result.returncode == 1 and "apt-get install python3.11" in result.stderr
-    result = subprocess.run(["sh", str(ROOT / "tools" / "check-system.sh"), sys.executable, "--gl"],
+    result = subprocess.run(["sh", str(ROOT / "tools" / "check-system.sh"), sys.executable, "--gl", "--window"],
                             capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
 

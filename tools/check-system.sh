@@ -3,6 +3,7 @@
 # missing (Debian/Ubuntu package names).
 #   tools/check-system.sh PYTHON          Python 3.11+ with venv (fails without)
 #   tools/check-system.sh PYTHON --gl     also the EGL/Mesa libraries of the gl engine
+#   tools/check-system.sh PYTHON --gl --window   and Xvfb and xdotool, for the preview's window tests
 python="${1:-python3.11}"
 missing=0
 if ! command -v "$python" >/dev/null 2>&1; then
@@ -27,6 +28,16 @@ if [ "${2:-}" = "--gl" ]; then
     [ -n "$found_dri" ] || need="$need libgl1-mesa-dri"
     if [ -n "$need" ]; then
         echo "error: the gl engine (and its tests) need the EGL and Mesa libraries:$need" >&2
+        echo "       install them with: sudo apt-get install$need" >&2
+        missing=1
+    fi
+fi
+if [ "${3:-}" = "--window" ]; then
+    need=""
+    command -v Xvfb >/dev/null 2>&1 || need="$need xvfb"
+    command -v xdotool >/dev/null 2>&1 || need="$need xdotool"
+    if [ -n "$need" ]; then
+        echo "error: the preview's window tests need an X server and xdotool:$need" >&2
         echo "       install them with: sudo apt-get install$need" >&2
         missing=1
     fi

@@ -1,0 +1,334 @@
+"""``raymarch preview SCENE``: the generated shader, live in a window (moderngl-window).
+
+Drag with the mouse to orbit the camera around its target; scroll to zoom.  Keys:
+
+    1-6  shading: mask, depth, steps, flat, normals, lit
+    S    shadows: none, hard, soft          B / N   one mirror bounce more / fewer
+    X    relaxation 1 <-> 1.5               F       precision single <-> double
+    R    reload the scene (it also reloads by itself when the file changes)
+    P    screenshot (PNG), and print the matching `raymarch render` command
+    W    write the current view back as a scene file (SCENE stem + .view.toml)
+    H    this help                          Esc     quit
+
+The scene renders exactly as ``--engine gl`` does (the same shader, into a float
+target), then a display pass encodes it to sRGB and draws the text overlay: the
+frame time and settings, the help, or a load error (the last good scene stays).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+import tomllib
+from dataclasses import replace
+from pathlib import Path
+
+import moderngl
+import moderngl_window as mglw
+
+from .gl import program, set_uniforms
+from .glsl import generate
+from .scene import SHADINGS, SHADOWS, Scene, load_scene
+from .schema import SceneError
+from .vec import add, length, scale, sub
+
+HELP = __doc__.split("Keys:")[1].split("The scene renders")[0].strip("\n").splitlines()
+
+DISPLAY_VERTEX = """#version 330 core
+out vec2 uv;
+void main() {
+    vec2 corner = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    uv = corner;
+    gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
+}
+"""
+DISPLAY_FRAGMENT = """#version 330 core
+in vec2 uv;
+uniform sampler2D image;    // linear RGB, as the gl engine renders it
+uniform sampler2D overlay;  // RGBA text, top row first
+uniform bool show_overlay;
+out vec4 colour;
+vec3 srgb(vec3 c) {         // image.srgb_encode
+    c = clamp(c, 0.0, 1.0);
+    return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
+}
+void main() {
+    vec3 scene = srgb(texture(image, uv).rgb);
+    vec4 text = texture(overlay, vec2(uv.x, 1.0 - uv.y));
+    colour = vec4(show_overlay ? mix(scene, text.rgb, text.a) : scene, 1.0);
+}
+"""
+
+
+class Orbit:
+    """The camera as yaw and pitch around its target, at a distance."""
+
+    def __init__(self, position, target) -> None:
+        offset = sub(position, target)
+        self.target = target
+        self.distance = length(offset)
+        self.yaw = math.atan2(offset[0], offset[2])
+        self.pitch = math.asin(max(-1.0, min(1.0, offset[1] / self.distance)))
+
+    def drag(self, dx: float, dy: float) -> None:
+        self.yaw -= 0.01 * dx
+        self.pitch = max(-1.5, min(1.5, self.pitch + 0.01 * dy))
+
+    def zoom(self, steps: float) -> None:
+        self.distance *= 0.9**steps
+
+    @property
+    def position(self) -> tuple[float, float, float]:
+        c = math.cos(self.pitch)
+        direction = (c * math.sin(self.yaw), math.sin(self.pitch), c * math.cos(self.yaw))
+        return add(self.target, scale(direction, self.distance))
+
+
+class Preview(mglw.WindowConfig):
+    gl_version = (3, 3)
+    title = "raymarch preview"
+    resizable = True
+    vsync = False
+    aspect_ratio = None  # fill the window (moderngl-window letterboxes to 16:9 by default)
+    scene_path: Path = Path()
+    out_dir: Path = Path("out/preview")
+    benchmark_frames: int = 0
+    """When > 0: draw this many frames, print the mean frame time, and close."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.precision = "single"
+        self.help = False
+        self.error = ""
+        self.shots = 0
+        self.frame_ms = 0.0
+        self.base: Scene | None = None
+        self.settings: dict = {}
+        self.mtime = 0.0
+        self.reload()
+        if self.base is None:
+            raise SystemExit(2)
+        self.display = self.ctx.program(vertex_shader=DISPLAY_VERTEX, fragment_shader=DISPLAY_FRAGMENT)
+        self.quad = self.ctx.vertex_array(self.display, [])
+        self.targets: tuple | None = None
+        self.overlay = self.ctx.texture((1, 1), 4)
+        self.overlay_text = None
+        self.clean = False  # True while drawing a screenshot: the scene without the text
+        self.frames: list[float] = []
+
+    # --- the scene -----------------------------------------------------------------
+    def reload(self) -> None:
+        try:
+            self.mtime = self.scene_path.stat().st_mtime
+            scene = load_scene(self.scene_path)
+        except (SceneError, OSError) as err:
+            self.error = str(err)
+            print(f"raymarch preview: {err}", file=sys.stderr, flush=True)
+            return
+        self.error = ""
+        if self.base is None or scene.camera != self.base.camera:
+            self.orbit = Orbit(scene.camera.position, scene.camera.target)
+        self.base = scene
+
+    def scene(self, width: int, height: int) -> Scene:
+        s = self.base.with_render(width=width, height=height, **self.settings)
+        return replace(s, camera=replace(s.camera, position=self.orbit.position))
+
+    # --- drawing ---------------------------------------------------------------------
+    def on_render(self, time_: float, frame_time: float) -> None:
+        try:
+            if self.scene_path.stat().st_mtime != self.mtime:
+                self.reload()
+        except OSError:
+            pass
+        start = time.perf_counter()
+        width, height = self.wnd.buffer_size
+        scene = self.scene(width, height)
+        if self.targets is None or self.targets[0].size != (width, height):
+            self.targets = (self.ctx.texture((width, height), 4, dtype="f4"),
+                            self.ctx.texture((width, height), 4, dtype="f4"))
+            self.fbo = self.ctx.framebuffer(color_attachments=list(self.targets))
+        try:
+            prog = program(generate(scene, self.precision), self.ctx)
+        except RuntimeError as err:  # no fp64, or a shader the driver refused
+            self.error = str(err).splitlines()[0]
+            self.precision = "single"
+            prog = program(generate(scene, self.precision), self.ctx)
+        set_uniforms(prog, scene, width, height)
+        self.fbo.use()
+        self.ctx.viewport = (0, 0, width, height)
+        if prog is not getattr(self, "scene_program", None):
+            self.scene_program, self.scene_quad = prog, self.ctx.vertex_array(prog, [])
+        self.scene_quad.render(vertices=3)
+        self.wnd.use()
+        self.targets[0].use(0)
+        self.update_overlay(width, height)
+        self.overlay.use(1)
+        self.display["image"], self.display["overlay"] = 0, 1
+        self.display["show_overlay"] = not self.clean
+        self.quad.render(vertices=3)
+        self.ctx.finish()
+        seconds = time.perf_counter() - start
+        self.frame_ms = 0.9 * self.frame_ms + 0.1 * 1000.0 * seconds
+        if self.benchmark_frames and not self.clean:
+            self.frames.append(seconds)
+            if len(self.frames) == self.benchmark_frames + 3:
+                best = sorted(self.frames[3:])
+                print(f"frame time {1000 * sum(best) / len(best):.2f} ms mean, {1000 * best[len(best) // 2]:.2f} ms "
+                      f"median over {len(best)} frames at {width}x{height}", flush=True)
+                self.wnd.close()
+
+    def status(self) -> str:
+        r = self.scene(1, 1).render
+        return (f"{self.frame_ms:5.1f} ms  {r.shading}  shadows {r.shadows}  bounces {r.max_bounces}  "
+                f"relaxation {r.relaxation:g}  {self.precision}  (H: help)")
+
+    def update_overlay(self, width: int, height: int) -> None:
+        lines = [self.status()]
+        if self.error:
+            lines += ["", *wrap(self.error, max(20, width // 7))]
+        if self.help:
+            lines += ["", *HELP]
+        key = (tuple(lines), width, height)
+        if key == self.overlay_text:
+            return
+        self.overlay_text = key
+        from PIL import Image, ImageDraw
+
+        image = Image.new("RGBA", (width, height), (0, 0, 0, 0))
+        draw = ImageDraw.Draw(image)
+        draw.rectangle((0, 0, width, 12 * len(lines) + 4), fill=(0, 0, 0, 150))
+        for k, line in enumerate(lines):
+            colour = (255, 120, 110, 255) if self.error and 0 < k <= 1 + len(wrap(self.error, 1000)) else (
+                240, 240, 240, 255)
+            draw.text((4, 2 + 12 * k), line, fill=colour)
+        self.overlay.release()
+        self.overlay = self.ctx.texture((width, height), 4, image.tobytes())
+        self.overlay.filter = (moderngl.NEAREST, moderngl.NEAREST)
+
+    # --- input -------------------------------------------------------------------------
+    def on_mouse_drag_event(self, x: int, y: int, dx: int, dy: int) -> None:
+        self.orbit.drag(dx, dy)
+
+    def on_mouse_scroll_event(self, x_offset: float, y_offset: float) -> None:
+        self.orbit.zoom(y_offset)
+
+    def on_key_event(self, key, action, modifiers) -> None:
+        keys = self.wnd.keys
+        if action != keys.ACTION_PRESS:
+            return
+        numbers = [keys.NUMBER_1, keys.NUMBER_2, keys.NUMBER_3, keys.NUMBER_4, keys.NUMBER_5, keys.NUMBER_6]
+        r = self.scene(1, 1).render
+        if key in numbers:
+            self.settings["shading"] = SHADINGS[numbers.index(key)]
+        elif key == keys.S:
+            self.settings["shadows"] = SHADOWS[(SHADOWS.index(r.shadows) + 1) % len(SHADOWS)]
+        elif key == keys.B:
+            self.settings["max_bounces"] = r.max_bounces + 1
+        elif key == keys.N:
+            self.settings["max_bounces"] = max(0, r.max_bounces - 1)
+        elif key == keys.X:
+            self.settings["relaxation"] = 1.0 if r.relaxation != 1.0 else 1.5
+        elif key == keys.F:
+            self.precision = "double" if self.precision == "single" else "single"
+        elif key == keys.R:
+            self.reload()
+        elif key == keys.H:
+            self.help = not self.help
+        elif key == keys.P:
+            self.screenshot()
+        elif key == keys.W:
+            self.write_view()
+        elif key == keys.ESCAPE:
+            self.wnd.close()
+
+    def screenshot(self) -> None:
+        import numpy as np
+
+        from .image import write_pixels
+
+        width, height = self.wnd.buffer_size
+        self.clean = True  # draw the frame again without the text, and read the window back
+        try:
+            self.on_render(0.0, 0.0)
+            raw = self.wnd.fbo.read(components=3)
+        finally:
+            self.clean = False
+        pixels = np.frombuffer(raw, dtype=np.uint8).reshape(height, width, 3)[::-1]
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.shots += 1
+        path = write_pixels(np.ascontiguousarray(pixels), self.out_dir / f"shot-{self.shots}.png", ("R", "G", "B"))
+        s = self.scene(width, height)
+        sets = " ".join(f"--set render.{k}={v!r}".replace("'", '"') for k, v in self.settings.items())
+        print(f"screenshot {path}\n  raymarch render {self.scene_path} -o {path.stem}.png --engine gl "
+              f"--size {width}x{height} --set camera.position=[{', '.join(f'{v:.6g}' for v in s.camera.position)}]"
+              + (f" {sets}" if sets else ""), flush=True)
+
+    def write_view(self) -> None:
+        data = tomllib.loads(self.scene_path.read_text())
+        data["camera"]["position"] = [float(f"{v:.9g}") for v in self.orbit.position]
+        for key, value in self.settings.items():
+            data.setdefault("render", {})[key] = value
+        target = self.scene_path.with_name(self.scene_path.stem + ".view.toml")
+        target.write_text(dump_toml(data))
+        load_scene(target)  # the view is a valid scene: the same loader reads it
+        print(f"view written to {target}", flush=True)
+
+
+def wrap(text: str, width: int) -> list[str]:
+    lines, line = [], ""
+    for word in text.split():
+        if len(line) + len(word) + 1 > width and line:
+            lines.append(line)
+            line = word
+        else:
+            line = f"{line} {word}".strip()
+    return [*lines, line] if line else lines
+
+
+def dump_toml(data: dict) -> str:
+    """Write a scene dict back as TOML: scalars and arrays, tables, arrays of tables."""
+
+    def value(v) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        if isinstance(v, list):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        return repr(v)
+
+    out: list[str] = []
+
+    def table(d: dict, name: str, array: bool = False) -> None:
+        if name:
+            out.append(f"\n[[{name}]]" if array else f"\n[{name}]")
+        out.extend(f"{k} = {value(v)}" for k, v in d.items() if not isinstance(v, dict) and not _tables(v))
+        for k, v in d.items():
+            if isinstance(v, dict):
+                table(v, f"{name}.{k}" if name else k)
+            elif _tables(v):
+                for item in v:
+                    table(item, f"{name}.{k}" if name else k, array=True)
+
+    table(data, "")
+    return "\n".join(out).lstrip("\n") + "\n"
+
+
+def _tables(v) -> bool:
+    return isinstance(v, list) and bool(v) and all(isinstance(x, dict) for x in v)
+
+
+def run(scene_path: str, size: tuple[int, int], out_dir: str, backend: str = "pyglet", benchmark: int = 0) -> int:
+    try:
+        load_scene(scene_path)
+    except SceneError as err:
+        print(f"raymarch: error: {err}", file=sys.stderr)
+        return 2
+    Preview.scene_path = Path(scene_path)
+    Preview.out_dir = Path(out_dir)
+    Preview.window_size = size
+    Preview.benchmark_frames = benchmark
+    mglw.run_window_config(Preview, args=["--window", backend, "--size", f"{size[0]}x{size[1]}"])
+    return 0

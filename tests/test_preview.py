@@ -1,0 +1,166 @@
+"""raymarch preview in a real window under Xvfb, driven by xdotool."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import ROOT, SCENES
+
+pytest.importorskip("moderngl_window")
+
+from raymarch_core.image import frame_array, read_image, srgb_encode
+from raymarch_core.scene import load_scene
+
+SIZE = (160, 120)
+
+
+@pytest.fixture(scope="module")
+def display():
+    for tool in ("Xvfb", "xdotool"):
+        if not shutil.which(tool):
+            pytest.fail(f"{tool} is missing: apt-get install xvfb xdotool (.ci/run does)")
+    number = next(n for n in range(140, 200) if not Path(f"/tmp/.X{n}-lock").exists())
+    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "640x480x24", "-nolisten", "tcp"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 20
+    while not Path(f"/tmp/.X11-unix/X{number}").exists() and time.time() < deadline:
+        time.sleep(0.1)
+    yield f":{number}"
+    server.terminate()
+    server.wait(10)
+
+
+class Window:
+    def __init__(self, display: str, scene: Path, out: Path) -> None:
+        self.env = dict(os.environ, DISPLAY=display)
+        self.out = out
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "raymarch_core", "preview", str(scene), "--size", f"{SIZE[0]}x{SIZE[1]}",
+             "-o", str(out)], cwd=ROOT, env=self.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        found = self.xdotool("search", "--sync", "--name", "raymarch preview", timeout=60)
+        self.id = found.split()[0]
+        self.xdotool("windowfocus", "--sync", self.id)
+        self.shots = 0
+
+    def xdotool(self, *args: str, timeout: float = 20) -> str:
+        return subprocess.run(["xdotool", *args], env=self.env, capture_output=True, text=True,
+                              timeout=timeout, check=True).stdout
+
+    def key(self, *keys: str) -> None:
+        for k in keys:
+            self.xdotool("key", k)
+            time.sleep(0.3)
+
+    def drag(self, dx: int, dy: int) -> None:
+        self.xdotool("mousemove", "--window", self.id, str(SIZE[0] // 2), str(SIZE[1] // 2))
+        self.xdotool("mousedown", "1")
+        for _ in range(8):
+            self.xdotool("mousemove_relative", "--", str(dx // 8), str(dy // 8))
+            time.sleep(0.05)
+        self.xdotool("mouseup", "1")
+        time.sleep(0.3)
+
+    def shot(self):
+        self.shots += 1
+        path = self.out / f"shot-{self.shots}.png"
+        self.key("p")
+        deadline = time.time() + 20
+        while not path.exists() and time.time() < deadline:
+            time.sleep(0.1)
+        assert path.exists(), "P wrote no screenshot"
+        return read_image(path)[0].astype(int)
+
+    def close(self) -> tuple[str, str]:
+        if self.process.poll() is None:
+            self.key("Escape")
+        try:
+            return self.process.communicate(timeout=20)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            return self.process.communicate()
+
+
+def headless(scene) -> object:
+    from raymarch_core.gl import render_gl
+
+    frame = render_gl(scene.with_render(width=SIZE[0], height=SIZE[1]))
+    return srgb_encode(frame_array(frame)[..., :3]).astype(int)
+
+
+def close_to(a, b) -> float:
+    """The share of pixels where some channel differs by more than one 8-bit step."""
+    return float((abs(a - b) > 1).any(axis=2).mean())
+
+
+def test_preview_window_keys_mouse_reload_and_saved_view(display, tmp_path):
+    scene_file = tmp_path / "scene.toml"
+    original = (SCENES / "lesson3" / "shadows.toml").read_text()
+    scene_file.write_text(original)
+    scene = load_scene(scene_file)
+    window = Window(display, scene_file, tmp_path / "shots")
+    try:
+        default = window.shot()
+        assert default.shape == (SIZE[1], SIZE[0], 3)
+        assert close_to(default, headless(scene)) <= 0.001, "the window shows what --engine gl renders"
+
+        window.key("3")  # shading "steps"
+        steps = window.shot()
+        assert close_to(steps, default) > 0.5
+        assert close_to(steps, headless(scene.with_render(shading="steps"))) <= 0.001
+
+        window.key("1")  # "mask": white or background only
+        mask = window.shot()
+        colours = {tuple(c) for c in mask.reshape(-1, 3)}
+        assert colours <= {(255, 255, 255), tuple(srgb_encode(np.array(scene.render.background)))}
+
+        window.drag(60, 20)
+        orbited = window.shot()
+        assert close_to(orbited, mask) > 0.02, "dragging orbits the camera"
+        window.key("w")
+        time.sleep(0.5)
+        view = load_scene(tmp_path / "scene.view.toml")
+        assert view.camera.position != scene.camera.position and view.camera.target == scene.camera.target
+        assert view.render.shading == "mask"
+
+        scene_file.write_text(original.replace("background = [0.05, 0.07, 0.1]", "background = [0.9, 0.2, 0.2]"))
+        time.sleep(1.5)  # the file changed: it reloads by itself
+        reloaded = window.shot()
+        assert tuple(reloaded[0, 0]) != tuple(orbited[0, 0])
+        assert tuple(reloaded[0, 0]) == tuple(srgb_encode(np.array([0.9, 0.2, 0.2])))
+
+        scene_file.write_text("format = 2\n")  # broken: the error shows, the last good scene stays
+        time.sleep(1.5)
+        kept = window.shot()
+        assert window.process.poll() is None, "a load error must not crash the window"
+        assert close_to(kept, reloaded) == 0.0
+        window.key("h", "s", "b", "n", "x", "f")  # every other key, with a broken file: nothing crashes
+        window.shot()
+        assert window.process.poll() is None
+    finally:
+        out, err = window.close()
+    assert "format: expected 1" in err
+    assert "raymarch render" in out and "--engine gl" in out and "camera.position" in out
+
+
+def test_every_key_in_the_help_is_handled():
+    from raymarch_core import preview
+
+    source = Path(preview.__file__).read_text()
+    for key in ("S", "B", "N", "X", "F", "R", "P", "W", "H", "ESCAPE"):
+        assert f"keys.{key}" in source
+    assert any(line.strip().startswith("1-6") for line in preview.HELP)
+
+
+def test_missing_or_broken_scene_at_start_exits_2(tmp_path, display):
+    env = dict(os.environ, DISPLAY=display)
+    for scene in (tmp_path / "missing.toml", SCENES / ".." / "README.md"):
+        result = subprocess.run([sys.executable, "-m", "raymarch_core", "preview", str(scene)], cwd=ROOT, env=env,
+                                capture_output=True, text=True, timeout=60)
+        assert result.returncode == 2 and "error" in result.stderr
