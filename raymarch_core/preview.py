@@ -6,7 +6,8 @@ Drag with the mouse to orbit the camera around its target; scroll to zoom.  Keys
     S    shadows: none, hard, soft          B / N   one mirror bounce more / fewer
     X    relaxation 1 <-> 1.5               F       precision single <-> double
     R    reload the scene (it also reloads by itself when the file changes)
-    P    screenshot (PNG), and print the matching `raymarch render` command
+    P    screenshot (shot-N.png, the scene; shot-N-window.png, as shown), and
+         print the matching `raymarch render` command
     W    write the current view back as a scene file (SCENE stem + .view.toml)
     H    this help                          Esc     quit
 
@@ -249,16 +250,22 @@ class Preview(mglw.WindowConfig):
         from .image import write_pixels
 
         width, height = self.wnd.buffer_size
-        self.clean = True  # draw the frame again without the text, and read the window back
-        try:
+
+        def grab() -> np.ndarray:
             self.on_render(0.0, 0.0)
             raw = self.wnd.fbo.read(components=3)
+            return np.ascontiguousarray(np.frombuffer(raw, dtype=np.uint8).reshape(height, width, 3)[::-1])
+
+        shown = grab()  # the window as it looks, text and all
+        self.clean = True  # and the scene alone, to compare with renders
+        try:
+            pixels = grab()
         finally:
             self.clean = False
-        pixels = np.frombuffer(raw, dtype=np.uint8).reshape(height, width, 3)[::-1]
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self.shots += 1
-        path = write_pixels(np.ascontiguousarray(pixels), self.out_dir / f"shot-{self.shots}.png", ("R", "G", "B"))
+        write_pixels(shown, self.out_dir / f"shot-{self.shots}-window.png", ("R", "G", "B"))
+        path = write_pixels(pixels, self.out_dir / f"shot-{self.shots}.png", ("R", "G", "B"))
         s = self.scene(width, height)
         sets = " ".join(f"--set render.{k}={v!r}".replace("'", '"') for k, v in self.settings.items())
         print(f"screenshot {path}\n  raymarch render {self.scene_path} -o {path.stem}.png --engine gl "

@@ -67,7 +67,8 @@ class Window:
         self.xdotool("mouseup", "1")
         time.sleep(0.3)
 
-    def shot(self):
+    def shot(self, window: bool = False):
+        """The scene (or, with ``window``, the window as shown, text and all) after P."""
         self.shots += 1
         path = self.out / f"shot-{self.shots}.png"
         self.key("p")
@@ -75,7 +76,16 @@ class Window:
         while not path.exists() and time.time() < deadline:
             time.sleep(0.1)
         assert path.exists(), "P wrote no screenshot"
+        if window:
+            return read_image(self.out / f"shot-{self.shots}-window.png")[0].astype(int)
         return read_image(path)[0].astype(int)
+
+    def scroll(self, button: str, times: int) -> None:
+        self.xdotool("mousemove", "--window", self.id, str(SIZE[0] // 2), str(SIZE[1] // 2))
+        for _ in range(times):
+            self.xdotool("click", button)
+            time.sleep(0.05)
+        time.sleep(0.3)
 
     def close(self) -> tuple[str, str]:
         if self.process.poll() is None:
@@ -123,11 +133,17 @@ def test_preview_window_keys_mouse_reload_and_saved_view(display, tmp_path):
         window.drag(60, 20)
         orbited = window.shot()
         assert close_to(orbited, mask) > 0.02, "dragging orbits the camera"
+        window.scroll("4", 5)  # scroll up: zoom in
+        zoomed = window.shot()
+        assert (zoomed == 255).all(axis=2).mean() > (orbited == 255).all(axis=2).mean(), "the sphere grew"
         window.key("w")
         time.sleep(0.5)
         view = load_scene(tmp_path / "scene.view.toml")
         assert view.camera.position != scene.camera.position and view.camera.target == scene.camera.target
         assert view.render.shading == "mask"
+        from raymarch_core.render import render
+
+        assert render(view.with_render(width=8, height=6), workers=1).width == 8  # the reference renders it
 
         scene_file.write_text(original.replace("background = [0.05, 0.07, 0.1]", "background = [0.9, 0.2, 0.2]"))
         time.sleep(1.5)  # the file changed: it reloads by itself
@@ -135,12 +151,19 @@ def test_preview_window_keys_mouse_reload_and_saved_view(display, tmp_path):
         assert tuple(reloaded[0, 0]) != tuple(orbited[0, 0])
         assert tuple(reloaded[0, 0]) == tuple(srgb_encode(np.array([0.9, 0.2, 0.2])))
 
+        plain_window = window.shot(window=True)
         scene_file.write_text("format = 2\n")  # broken: the error shows, the last good scene stays
         time.sleep(1.5)
         kept = window.shot()
         assert window.process.poll() is None, "a load error must not crash the window"
         assert close_to(kept, reloaded) == 0.0
-        window.key("h", "s", "b", "n", "x", "f")  # every other key, with a broken file: nothing crashes
+        shown = window.shot(window=True)
+        # below the status line (its frame time changes from shot to shot), only the error's text differs
+        assert (abs(shown - plain_window).sum(axis=2) > 60)[16:60].sum() > 50, "the error shows in the window"
+        window.key("h")
+        helped = window.shot(window=True)
+        assert (abs(helped - shown).sum(axis=2) > 0)[40:].sum() > 100, "the help lists the keys"
+        window.key("s", "b", "n", "x", "f")  # every other key, with a broken file: nothing crashes
         window.shot()
         assert window.process.poll() is None
     finally:
