@@ -99,13 +99,15 @@ vec3r primary_direction() {  // camera.View.ray
 }
 """
 
-MARCH = """
+HIT_STRUCT = """
 const int HIT = 0;
 const int MISS = 1;
 const int OUT_OF_STEPS = 2;
 
 struct Hit { real t; int steps; int status; };
+"""
 
+MARCH = HIT_STRUCT + """
 Hit march(vec3r o, vec3r d, real t_before) {  // march.march
     real t = 0.0;
     for (int step = 1; step <= MAX_STEPS; ++step) {
@@ -117,13 +119,7 @@ Hit march(vec3r o, vec3r d, real t_before) {  // march.march
     return Hit(t, MAX_STEPS, OUT_OF_STEPS);
 }
 """
-MARCH_RELAXED = """
-const int HIT = 0;
-const int MISS = 1;
-const int OUT_OF_STEPS = 2;
-
-struct Hit { real t; int steps; int status; };
-
+MARCH_RELAXED = HIT_STRUCT + """
 Hit march(vec3r o, vec3r d, real t_before) {  // march.march_relaxed
     real omega = u_relaxation;
     real t = 0.0;
