@@ -7,6 +7,7 @@
     raymarch stress               the stiff and extreme cases, on every engine
     raymarch study SCENE -o DIR   error against run time, sweeping the accuracy knobs
     raymarch preview SCENE        the scene live in a window: orbit, switch stages and views
+    raymarch lesson N [--check]   a lesson's scenes on both engines, or grade its exercise
 
 Exit codes: 0 done, 1 failed a check (or a shader failed to compile), 2 bad input
 (nothing written), 3 a needed part is missing (no OpenGL context), 130 interrupted.
@@ -106,6 +107,17 @@ def build_parser() -> argparse.ArgumentParser:
     blender.add_argument("--size", metavar="WxH", help="render size, overriding the scene's")
     blender.add_argument("--samples", type=int, default=32, help="Cycles samples (default 32)")
     blender.set_defaults(run=run_blender)
+
+    lesson = sub.add_parser("lesson", help="render a lesson's scenes with both engines, or grade its exercise",
+                            description="Without --check: render lesson N's scenes with the reference and gl "
+                                        "into out/lessonN/ and print their errors and times. With --check: grade "
+                                        "FILE (default: the lesson's exercise.py) against the reference.")
+    lesson.add_argument("number", type=int, choices=range(1, 6), metavar="N", help="the lesson, 1 to 5")
+    lesson.add_argument("--check", nargs="?", const="", default=None, metavar="FILE",
+                        help="grade this exercise file (default: lessons/0N_*/exercise.py)")
+    lesson.add_argument("-o", "--out", default="out", help="output folder (default out/)")
+    lesson.add_argument("--size", default="160x120", metavar="WxH", help="image size (default 160x120)")
+    lesson.set_defaults(run=run_lesson)
 
     preview = sub.add_parser("preview", help="open the scene in a live window (moderngl-window)",
                              description="Render SCENE's shader live in a window: drag to orbit, scroll to "
@@ -326,6 +338,61 @@ def run_compare(args: argparse.Namespace) -> int:
     written = write_comparison(reference, gl_frame, disagreement, folder, args.precision, steps_shading)
     print("images       " + ", ".join(str(p) for p in written))
     return 0 if comparison.passed else FAILED
+
+
+def run_lesson(args: argparse.Namespace) -> int:
+    from .lessons import LESSONS
+
+    lesson = LESSONS[args.number - 1]
+    size = parse_size(args.size)
+    out = Path(args.out) / f"lesson{lesson.number}"
+    if args.check is not None:
+        return grade(lesson, Path(args.check) if args.check else lesson.path / "exercise.py", out)
+    print(f"Lesson {lesson.number}: {lesson.title} ({lesson.french}); read lessons/{lesson.folder}/README.md")
+    failed = 0
+    for scene in lesson.scenes:
+        print()
+        failed |= main(["compare", str(scene), "--size", args.size, "-o", str(out / scene.stem)])
+    print(f"\nimages in {out}/: reference.png, gl.png and diff.png for each scene")
+    del size
+    return failed
+
+
+def grade(lesson, path: Path, out: Path) -> int:
+    import numpy as np
+
+    from .image import frame_array, srgb_encode, write_pixels
+    from .lessons import ExerciseError, check_scene, checks, learner_parts, load_exercise
+    from .render import render
+
+    try:
+        exercise = load_exercise(path)
+        outcomes = checks(lesson.number, exercise)
+    except ExerciseError as err:
+        raise UsageError(str(err)) from None
+    print(f"lesson {lesson.number}: grading {path}")
+    for o in outcomes:
+        print(f"  {o.name:<16} {'ok' if o.passed else 'FAILED'}: {o.detail.removeprefix('ok ')}")
+        if o.hint and not o.passed:
+            print(f"  {'':<16} hint: {o.hint}")
+    scene = check_scene(lesson, (96, 72))
+    reference = srgb_encode(frame_array(render(scene, workers=1))[..., :3])
+    try:
+        yours = srgb_encode(frame_array(render(scene, parts=learner_parts(lesson.number, exercise, scene)))[..., :3])
+    except NotImplementedError:
+        yours = None
+        print("  picture: none until the function is written")
+    except Exception as err:  # the learner's code, inside the renderer
+        yours = None
+        print(f"  picture: rendering with your function raised {type(err).__name__}: {err}")
+    if yours is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        picture = write_pixels(np.concatenate([reference, yours], axis=1), out / "check.png", ("R", "G", "B"))
+        same = int((np.abs(reference.astype(int) - yours.astype(int)) > 1).any(axis=2).sum())
+        print(f"  picture: {picture} (the reference | yours): {same} of {96 * 72} pixels differ")
+    passed = sum(o.passed for o in outcomes)
+    print(f"{passed} of {len(outcomes)} checks passed")
+    return 0 if passed == len(outcomes) else FAILED
 
 
 def run_preview(args: argparse.Namespace) -> int:

@@ -49,8 +49,10 @@ def follow_mirrors(
     surface: Surface,
     max_bounces: int,
     background: Vec3,
+    mirror: Callable[[Vec3, Vec3], Vec3] = reflect,
 ) -> Vec3:
-    """The colour seen along a ray that hit at distance t, mirrors followed."""
+    """The colour seen along a ray that hit at distance t, mirrors followed
+    (``mirror`` is the reflection rule: ``reflect`` above)."""
     r = g = b = 0.0
     w = 1.0
     path = 0.0
@@ -64,7 +66,7 @@ def follow_mirrors(
         r, g, b = r + keep * local[0], g + keep * local[1], b + keep * local[2]
         w *= rho
         origin = (p[0] + delta * n[0], p[1] + delta * n[1], p[2] + delta * n[2])
-        d = reflect(d, n)
+        d = mirror(d, n)
         t, _, status = march(origin, d, path)
         if status != HIT:
             break

@@ -30,7 +30,7 @@ from .compile import compile_distance, compile_material, scene_root
 from .light import estimate_normal, hard_shadow, lit, no_shadow, soft_shadow, surface_offset
 from .march import HIT, march, march_relaxed
 from .nodes import SDF
-from .reflect import follow_mirrors
+from .reflect import follow_mirrors, reflect
 from .scene import Scene
 from .vec import Vec3, length, sub
 
@@ -61,24 +61,40 @@ def view_of(scene: Scene) -> View:
     return make_view(cam.position, cam.target, cam.up, cam.fov, r.width, r.height)
 
 
-def ray_marcher(scene: Scene, sdf: SDF) -> Callable[[Vec3, Vec3, float], tuple[float, int, int]]:
+@dataclass(frozen=True)
+class Parts:
+    """The lesson functions the renderer is built from.  The defaults are the reference's;
+    ``raymarch lesson N --check`` swaps in a learner's to render with it."""
+
+    sdf: SDF | None = None
+    """None: the scene's own, compiled from its nodes."""
+    march: Callable = march
+    estimate_normal: Callable = estimate_normal
+    reflect: Callable = reflect
+
+
+REFERENCE = Parts()
+
+
+def ray_marcher(scene: Scene, sdf: SDF, parts: Parts = REFERENCE) -> Callable[[Vec3, Vec3, float], tuple]:
     """march(origin, direction, path_before) with the scene's settings: plain, or
     over-relaxed when render.relaxation > 1."""
     r = scene.render
-    if r.relaxation == 1.0:
-        return lambda o, d, before: march(sdf, o, d, r.max_steps, r.epsilon, r.max_distance,
-                                          r.relative_epsilon, before)
+    if r.relaxation == 1.0 or parts.march is not march:
+        step = parts.march
+        return lambda o, d, before: step(sdf, o, d, r.max_steps, r.epsilon, r.max_distance,
+                                         r.relative_epsilon, before)
     return lambda o, d, before: march_relaxed(sdf, o, d, r.max_steps, r.epsilon, r.max_distance,
                                               r.relative_epsilon, before, r.relaxation)
 
 
-def make_shader(scene: Scene) -> Shader:
+def make_shader(scene: Scene, parts: Parts = REFERENCE) -> Shader:
     r = scene.render
-    sdf = compile_distance(scene_root(scene))
+    sdf = parts.sdf or compile_distance(scene_root(scene))
     steps_mode = r.shading == "steps"
-    colour_of_hit = _hit_colour(scene, sdf)
+    colour_of_hit = _hit_colour(scene, sdf, parts)
     bg = r.background
-    march_ray = ray_marcher(scene, sdf)
+    march_ray = ray_marcher(scene, sdf, parts)
 
     def shader(origin: Vec3, d: Vec3) -> tuple[float, float, float, float, float, float]:
         t, steps, status = march_ray(origin, d, 0.0)
@@ -97,7 +113,7 @@ def _point(origin: Vec3, d: Vec3, t: float) -> Vec3:
     return (origin[0] + t * d[0], origin[1] + t * d[1], origin[2] + t * d[2])
 
 
-def _hit_colour(scene: Scene, sdf: SDF) -> HitColour:
+def _hit_colour(scene: Scene, sdf: SDF, parts: Parts) -> HitColour:
     r = scene.render
     if r.shading == "mask":
         return lambda o, d, t, steps: (1.0, 1.0, 1.0)
@@ -123,14 +139,14 @@ def _hit_colour(scene: Scene, sdf: SDF) -> HitColour:
     if r.shading == "normals":
 
         def normal_colour(o: Vec3, d: Vec3, t: float, steps: int) -> Vec3:
-            n = estimate_normal(sdf, _point(o, d, t), r.normal_epsilon, (-d[0], -d[1], -d[2]))
+            n = parts.estimate_normal(sdf, _point(o, d, t), r.normal_epsilon, (-d[0], -d[1], -d[2]))
             return (0.5 * (n[0] + 1.0), 0.5 * (n[1] + 1.0), 0.5 * (n[2] + 1.0))
 
         return normal_colour
-    return _lit_colour(scene, sdf)
+    return _lit_colour(scene, sdf, parts)
 
 
-def _lit_colour(scene: Scene, sdf: SDF) -> HitColour:
+def _lit_colour(scene: Scene, sdf: SDF, parts: Parts) -> HitColour:
     r = scene.render
     material_at = compile_material(scene_root(scene), scene)
     materials = scene.materials
@@ -144,7 +160,7 @@ def _lit_colour(scene: Scene, sdf: SDF) -> HitColour:
     def surface(p: Vec3, d: Vec3, path: float) -> tuple[Vec3, float, Vec3, float]:
         delta = surface_offset(r.epsilon * path if r.relative_epsilon else r.epsilon, r.normal_epsilon)
         v = (-d[0], -d[1], -d[2])
-        n = estimate_normal(sdf, p, r.normal_epsilon, v)
+        n = parts.estimate_normal(sdf, p, r.normal_epsilon, v)
         m = materials[material_at(*p)]
         colour = lit(p, n, v, m.color, m.ambient, m.diffuse, m.specular, m.shininess,
                      scene.lights, shadow, delta, r.max_distance)
@@ -153,8 +169,9 @@ def _lit_colour(scene: Scene, sdf: SDF) -> HitColour:
     if r.max_bounces == 0 or not any(materials[k].reflectivity > 0.0 for k in used_materials(scene)):
         return lambda o, d, t, steps: surface(_point(o, d, t), d, t)[0]
 
-    march_on = ray_marcher(scene, sdf)
-    return lambda o, d, t, steps: follow_mirrors(o, d, t, march_on, surface, r.max_bounces, r.background)
+    march_on = ray_marcher(scene, sdf, parts)
+    return lambda o, d, t, steps: follow_mirrors(o, d, t, march_on, surface, r.max_bounces, r.background,
+                                                 parts.reflect)
 
 
 def used_materials(scene: Scene) -> set[int]:
@@ -178,9 +195,9 @@ def used_materials(scene: Scene) -> set[int]:
 _worker: tuple[Shader, View] | None = None
 
 
-def _start_worker(scene: Scene) -> None:
+def _start_worker(scene: Scene, parts: Parts = REFERENCE) -> None:
     global _worker
-    _worker = (make_shader(scene), view_of(scene))
+    _worker = (make_shader(scene, parts), view_of(scene))
 
 
 def _render_rows(rows: tuple[int, int]) -> tuple[int, array]:
@@ -199,14 +216,18 @@ def tiles(height: int, workers: int) -> list[tuple[int, int]]:
     return [(j, min(j + band, height)) for j in range(0, height, band)]
 
 
-def render(scene: Scene, workers: int | None = None, progress: Callable[[int, int], None] | None = None) -> Frame:
-    """Render every pixel; the same bits whatever ``workers`` is (default: all cores)."""
+def render(scene: Scene, workers: int | None = None, progress: Callable[[int, int], None] | None = None,
+           parts: Parts = REFERENCE) -> Frame:
+    """Render every pixel; the same bits whatever ``workers`` is (default: all cores).
+    Other ``parts`` than the reference's render in this process."""
+    if parts is not REFERENCE:
+        workers = 1
     width, height = scene.render.width, scene.render.height
     workers = workers or os.cpu_count() or 1
     bands = tiles(height, workers)
     done: dict[int, array] = {}
     finished = 0
-    for start, data in _run_bands(scene, bands, workers):
+    for start, data in _run_bands(scene, bands, workers, parts):
         done[start] = data
         finished += len(data) // len(CHANNELS)
         if progress:
@@ -217,9 +238,10 @@ def render(scene: Scene, workers: int | None = None, progress: Callable[[int, in
     return Frame(width, height, data)
 
 
-def _run_bands(scene: Scene, bands: list[tuple[int, int]], workers: int) -> Iterator[tuple[int, array]]:
+def _run_bands(scene: Scene, bands: list[tuple[int, int]], workers: int,
+               parts: Parts = REFERENCE) -> Iterator[tuple[int, array]]:
     if workers == 1 or len(bands) == 1:
-        _start_worker(scene)
+        _start_worker(scene, parts)
         yield from map(_render_rows, bands)
         return
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"

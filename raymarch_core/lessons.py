@@ -1,0 +1,228 @@
+"""The workbook's lessons: their folders and scenes, and the grader of their exercises.
+
+Each lesson has an ``exercise.py`` the learner edits (the functions raise
+NotImplementedError until written) and a ``solution.py``.  ``raymarch lesson N
+--check [FILE]`` loads the file, compares each function with the reference at many
+test points (the first failing point is shown with the expected and the actual
+value, and a hint), and renders the lesson's check scene with the learner's function
+in place of the reference's (``render.Parts``), beside the reference render.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import random
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+
+from . import csg, light, march, reflect
+from .compile import compile_distance
+from .render import Parts
+from .scene import Scene, load_scene
+from .sdf import Box, Sphere
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@dataclass(frozen=True)
+class Lesson:
+    number: int
+    folder: str
+    title: str
+    french: str
+    check_scene: str
+
+    @property
+    def path(self) -> Path:
+        return ROOT / "lessons" / self.folder
+
+    @property
+    def scenes(self) -> list[Path]:
+        return sorted((ROOT / "scenes" / f"lesson{self.number}").glob("*.toml"))
+
+
+LESSONS = [
+    Lesson(1, "01_marcher", "The bare marcher", "Algorithme Ray Marching", "lesson1/sphere_mask"),
+    Lesson(2, "02_sdf", "Signed distance functions", "SDF (Signed Distance Function)", "lesson5/sphere_union_cube"),
+    Lesson(3, "03_light_and_shadow", "Normals, lighting and shadows", "Effet 3D et gestion des ombres",
+           "lesson3/shadows"),
+    Lesson(4, "04_reflection", "Reflection", "Réflexion", "lesson4/mirrors"),
+    Lesson(5, "05_csg", "Union, intersection, difference", "Union, intersection, différence",
+           "lesson5/sphere_difference_cube"),
+]
+
+
+class ExerciseError(ValueError):
+    """The exercise file cannot be loaded (exit code 2)."""
+
+
+def load_exercise(path: Path) -> ModuleType:
+    if not path.is_file():
+        raise ExerciseError(f"{path}: no such exercise file")
+    spec = importlib.util.spec_from_file_location(f"exercise_{abs(hash(str(path)))}", path)
+    module = importlib.util.module_from_spec(spec)
+    try:
+        spec.loader.exec_module(module)
+    except Exception as err:  # a learner's file may raise anything while loading
+        raise ExerciseError(f"{path}: it does not load: {type(err).__name__}: {err}") from None
+    return module
+
+
+# --- the checks ------------------------------------------------------------------------
+
+@dataclass
+class Outcome:
+    name: str
+    passed: bool
+    detail: str
+    hint: str = ""
+
+
+def close(a, b, tolerance: float) -> bool:
+    if isinstance(a, tuple | list):
+        return len(a) == len(b) and all(close(x, y, tolerance) for x, y in zip(a, b, strict=True))
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a == b
+    return abs(a - b) <= tolerance * max(1.0, abs(b))
+
+
+def check(name: str, learner: Callable, reference: Callable, cases: Iterator[tuple], tolerance: float,
+          hint: str, show: Callable[[tuple], str] = repr) -> Outcome:
+    count = 0
+    for args in cases:
+        expected = reference(*args)
+        try:
+            actual = learner(*args)
+        except NotImplementedError:
+            return Outcome(name, False, "not written yet (it raises NotImplementedError)")
+        except Exception as err:
+            return Outcome(name, False, f"raised {type(err).__name__}: {err} at {show(args)}")
+        if not close(actual, expected, tolerance):
+            return Outcome(name, False, f"wrong at {show(args)}: expected {fmt(expected)}, got {fmt(actual)}", hint)
+        count += 1
+    return Outcome(name, True, f"ok ({count} test points)")
+
+
+def fmt(value) -> str:
+    if isinstance(value, tuple | list):
+        return "(" + ", ".join(fmt(v) for v in value) + ")"
+    return f"{value:.6g}" if isinstance(value, float) else repr(value)
+
+
+def points(n: int, spread: float = 2.0, seed: int = 1) -> list[tuple[float, float, float]]:
+    rng = random.Random(seed)
+    return [tuple(rng.uniform(-spread, spread) for _ in range(3)) for _ in range(n)]
+
+
+def units(n: int, seed: int = 2) -> list[tuple[float, float, float]]:
+    out = []
+    for p in points(3 * n, 1.0, seed):
+        norm = math.sqrt(sum(v * v for v in p))
+        if norm > 0.1:
+            out.append(tuple(v / norm for v in p))
+    return out[:n]
+
+
+SPHERE = ((0.2, -0.1, 0.3), 0.9)
+BOX = ((0.1, 0.2, -0.1), (0.7, 0.4, 0.5))
+
+
+def reference_march(sdf, origin, direction, max_steps, epsilon, max_distance):
+    t, _, status = march.march(lambda x, y, z: sdf((x, y, z)), origin, direction, max_steps, epsilon, max_distance)
+    return (t, True) if status == march.HIT else (0.0, False)
+
+
+def learner_march(fn):
+    def wrapped(sdf, origin, direction, max_steps, epsilon, max_distance):
+        t, hit = fn(sdf, origin, direction, max_steps, epsilon, max_distance)
+        return (t, True) if hit else (0.0, False)
+
+    return wrapped
+
+
+def checks(lesson: int, ex: ModuleType) -> list[Outcome]:
+    missing = [n for n in EXERCISES[lesson] if not callable(getattr(ex, n, None))]
+    if missing:
+        raise ExerciseError(f"the exercise file has no function {', '.join(missing)}")
+    if lesson == 1:
+        sphere = compile_distance(Sphere(center=SPHERE[0], radius=SPHERE[1]))
+
+        def rays():  # from the eye toward the sphere, some hitting, some missing
+            for d in units(300):
+                direction = _unit(tuple(0.3 * d[k] + (0.0, 0.0, -1.0)[k] for k in range(3)))
+                yield (lambda p: sphere(*p), (0.0, 0.0, 5.0), direction, 256, 1e-4, 100.0)
+
+        return [check("march", learner_march(ex.march), reference_march, rays(), 1e-3,
+                      "step by d, t = t + d; a hit is d < epsilon; stop with a miss once t >= max_distance",
+                      show=lambda a: f"the ray from {fmt(a[1])} along {fmt(a[2])}")]
+    if lesson == 2:
+        sphere = compile_distance(Sphere(center=SPHERE[0], radius=SPHERE[1]))
+        box = compile_distance(Box(center=BOX[0], half_size=BOX[1]))
+        return [
+            check("sdf_sphere", ex.sdf_sphere, lambda p, c, r: sphere(*p), ((p, *SPHERE) for p in points(400)),
+                  1e-9, "|p - c| - r: the length of p - c, less the radius", show=lambda a: f"p = {fmt(a[0])}"),
+            check("sdf_box", ex.sdf_box, lambda p, c, b: box(*p), ((p, *BOX) for p in points(400)), 1e-9,
+                  "q = |p - c| - b per axis; |max(q, 0)| + min(max(q.x, q.y, q.z), 0): inside, the second term "
+                  "makes it negative", show=lambda a: f"p = {fmt(a[0])}"),
+        ]
+    if lesson == 3:
+        f = compile_distance(Box(center=BOX[0], half_size=BOX[1]))
+        near = [p for p in points(600, 1.2, 3) if abs(f(*p)) > 0.05][:300]
+        return [check("estimate_normal", ex.estimate_normal,
+                      lambda sdf, p, h: light.estimate_normal(lambda x, y, z: sdf((x, y, z)), p, h, (0.0, 0.0, 1.0)),
+                      ((lambda q: f(*q), p, 1e-4) for p in near), 1e-6,
+                      "central differences f(p + h e) - f(p - h e) on each axis, then divide by the length",
+                      show=lambda a: f"p = {fmt(a[1])}")]
+    if lesson == 4:
+        pairs = list(zip(units(300, 4), units(300, 5), strict=True))
+        return [check("reflect", ex.reflect, reflect.reflect, pairs, 1e-12,
+                      "r = d - 2 (d . n) n", show=lambda a: f"d = {fmt(a[0])}, n = {fmt(a[1])}")]
+    rng = random.Random(6)
+    pairs = [(rng.uniform(-2, 2), rng.uniform(-2, 2)) for _ in range(300)]
+    return [check(name, getattr(ex, name), getattr(csg, name), pairs, 0.0, hint, show=lambda a: f"(a, b) = {fmt(a)}")
+            for name, hint in (("union", "the nearer surface: min(a, b)"),
+                               ("intersection", "inside both: max(a, b)"),
+                               ("difference", "inside a, outside b: max(a, -b)"))]
+
+
+def _unit(v):
+    n = math.sqrt(sum(x * x for x in v))
+    return tuple(x / n for x in v)
+
+
+EXERCISES = {1: ["march"], 2: ["sdf_sphere", "sdf_box"], 3: ["estimate_normal"], 4: ["reflect"],
+             5: ["union", "intersection", "difference"]}
+
+
+def learner_parts(lesson: int, ex: ModuleType, scene: Scene) -> Parts:
+    """The renderer's parts with the learner's function in place of the reference's."""
+    if lesson == 1:
+        def step(sdf, o, d, max_steps, epsilon, max_distance, relative=False, before=0.0):
+            t, hit = ex.march(lambda p: sdf(*p), o, d, max_steps, epsilon, max_distance)
+            return t, 0, march.HIT if hit else march.MISS
+
+        return Parts(march=step)
+    if lesson == 2:
+        union = scene.objects[0]
+        (a, b) = union.children
+        sphere, box = (a, b) if isinstance(a, Sphere) else (b, a)
+        return Parts(sdf=lambda x, y, z: min(ex.sdf_sphere((x, y, z), sphere.center, sphere.radius),
+                                             ex.sdf_box((x, y, z), box.center, box.half_size)))
+    if lesson == 3:
+        def normal(sdf, p, h, fallback):
+            n = ex.estimate_normal(lambda q: sdf(*q), p, h)
+            return tuple(n) if any(n) else fallback
+
+        return Parts(estimate_normal=normal)
+    if lesson == 4:
+        return Parts(reflect=lambda d, n: tuple(ex.reflect(d, n)))
+    node = scene.objects[0]
+    first, second = (compile_distance(c) for c in node.children)
+    return Parts(sdf=lambda x, y, z: ex.difference(first(x, y, z), second(x, y, z)))
+
+
+def check_scene(lesson: Lesson, size: tuple[int, int]) -> Scene:
+    return load_scene(ROOT / "scenes" / f"{lesson.check_scene}.toml").with_render(width=size[0], height=size[1])
