@@ -8,6 +8,7 @@
     raymarch study SCENE -o DIR   error against run time, sweeping the accuracy knobs
     raymarch preview SCENE        the scene live in a window: orbit, switch stages and views
     raymarch lesson N [--check]   a lesson's scenes on both engines, or grade its exercise
+    raymarch workbook -o DIR      the lessons as HTML, with their pictures rendered afresh
 
 Exit codes: 0 done, 1 failed a check (or a shader failed to compile), 2 bad input
 (nothing written), 3 a needed part is missing (no OpenGL context), 130 interrupted.
@@ -118,6 +119,11 @@ def build_parser() -> argparse.ArgumentParser:
     lesson.add_argument("-o", "--out", default="out", help="output folder (default out/)")
     lesson.add_argument("--size", default="160x120", metavar="WxH", help="image size (default 160x120)")
     lesson.set_defaults(run=run_lesson)
+
+    workbook = sub.add_parser("workbook", help="write the lessons as HTML with freshly rendered pictures")
+    workbook.add_argument("-o", "--out", required=True, help="output folder")
+    workbook.add_argument("--size", default="160x120", metavar="WxH", help="picture size (default 160x120)")
+    workbook.set_defaults(run=run_workbook)
 
     preview = sub.add_parser("preview", help="open the scene in a live window (moderngl-window)",
                              description="Render SCENE's shader live in a window: drag to orbit, scroll to "
@@ -358,6 +364,27 @@ def run_lesson(args: argparse.Namespace) -> int:
     return failed
 
 
+def run_workbook(args: argparse.Namespace) -> int:
+    import contextlib
+    import io
+
+    from .workbook import build
+
+    parse_size(args.size)
+    failed = []
+
+    def pictures(scene: Path, folder: Path) -> None:
+        with contextlib.redirect_stdout(io.StringIO()):
+            code = main(["compare", str(scene), "--size", args.size, "-o", str(folder)])
+        print(f"  {scene.parent.name}/{scene.stem}: {'pictures made' if code == 0 else 'OVER THE TOLERANCE'}")
+        if code:
+            failed.append(scene)
+
+    pages = build(Path(args.out), args.size, pictures)
+    print(f"workbook: {pages[0]} and {len(pages) - 1} lesson pages")
+    return FAILED if failed else 0
+
+
 def grade(lesson, path: Path, out: Path) -> int:
     import numpy as np
 
@@ -579,27 +606,32 @@ def lesson_scenes() -> list[Path]:
 
 
 def run_default(args: argparse.Namespace) -> int:
+    """The walk through the lessons, in order: each lesson's scenes rendered into out/."""
     from .image import write_frame
+    from .lessons import LESSONS
 
     out = Path(args.out)
-    scenes = lesson_scenes()
-    if not scenes:
+    if not lesson_scenes():
         raise UsageError(f"no lesson scenes found under {project_root() / 'scenes'}")
-    print(f"Rendering {len(scenes)} lesson scenes with the reference marcher into {out}/")
-    print(f"{'scene':<36} {'size':>9} {'time':>8} {'px/s':>9}")
+    print(f"The ray-marching workbook: {len(LESSONS)} lessons, rendered by the reference marcher into {out}/")
     total = 0.0
     overrides = parse_overrides([], args.size)
-    for path in scenes:
-        scene = load(str(path), overrides)
-        frame, seconds = render_timed(scene, args.workers, None, label=path.stem)
-        target = out / path.parent.name / (path.stem + ".png")
-        target.parent.mkdir(parents=True, exist_ok=True)
-        write_frame(frame, target)
-        total += seconds
-        name = f"{path.parent.name}/{path.stem}"
-        rate = frame.width * frame.height / seconds
-        print(f"{name:<36} {frame.width:>4}x{frame.height:<4} {seconds:>7.2f}s {rate:>9,.0f}")
-    print(f"{'total':<36} {'':>9} {total:>7.2f}s")
+    for lesson in LESSONS:
+        print(f"\nLesson {lesson.number}: {lesson.title} ({lesson.french})")
+        print(f"  read lessons/{lesson.folder}/README.md; try: raymarch lesson {lesson.number} --check")
+        print(f"  {'scene':<34} {'size':>9} {'time':>8} {'px/s':>9}")
+        for path in lesson.scenes:
+            scene = load(str(path), overrides)
+            frame, seconds = render_timed(scene, args.workers, None, label=path.stem)
+            target = out / path.parent.name / (path.stem + ".png")
+            target.parent.mkdir(parents=True, exist_ok=True)
+            write_frame(frame, target)
+            total += seconds
+            name = f"{path.parent.name}/{path.stem}"
+            rate = frame.width * frame.height / seconds
+            print(f"  {name:<34} {frame.width:>4}x{frame.height:<4} {seconds:>7.2f}s {rate:>9,.0f}")
+    print(f"\n{len(lesson_scenes())} scenes in {total:.2f} s. Next: raymarch preview SCENE, raymarch lesson N, "
+          "raymarch workbook -o out/workbook")
     return 0
 
 

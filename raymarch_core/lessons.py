@@ -46,7 +46,7 @@ class Lesson:
 
 LESSONS = [
     Lesson(1, "01_marcher", "The bare marcher", "Algorithme Ray Marching", "lesson1/sphere_mask"),
-    Lesson(2, "02_sdf", "Signed distance functions", "SDF (Signed Distance Function)", "lesson5/sphere_union_cube"),
+    Lesson(2, "02_sdf", "Signed distance functions", "SDF", "lesson5/sphere_union_cube"),
     Lesson(3, "03_light_and_shadow", "Normals, lighting and shadows", "Effet 3D et gestion des ombres",
            "lesson3/shadows"),
     Lesson(4, "04_reflection", "Reflection", "Réflexion", "lesson4/mirrors"),
