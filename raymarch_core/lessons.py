@@ -14,13 +14,14 @@ import importlib.util
 import math
 import random
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from types import ModuleType
 
 from . import csg, light, march, reflect
 from .compile import compile_distance
-from .render import Parts
+from .image import frame_array, srgb_encode, write_pixels
+from .render import Parts, render
 from .scene import Scene, load_scene
 from .sdf import Box, Sphere
 
@@ -226,3 +227,73 @@ def learner_parts(lesson: int, ex: ModuleType, scene: Scene) -> Parts:
 
 def check_scene(lesson: Lesson, size: tuple[int, int]) -> Scene:
     return load_scene(ROOT / "scenes" / f"{lesson.check_scene}.toml").with_render(width=size[0], height=size[1])
+
+
+# --- the "What goes wrong" pictures ---------------------------------------------------
+SIZE = {"width": 160, "height": 120}
+
+
+def scene(name: str, **render_settings):
+    return load_scene(ROOT / "scenes" / f"{name}.toml").with_render(**SIZE, **render_settings)
+
+
+def pair(root: Path, folder: str, name: str, right, wrong):
+    import numpy as np
+
+    a, b = frame_array(right), frame_array(wrong)
+    image = np.concatenate([srgb_encode(a[..., :3]), srgb_encode(b[..., :3])], axis=1)
+    (root / folder / "images").mkdir(parents=True, exist_ok=True)
+    write_pixels(image, root / folder / "images" / f"wrong-{name}.png", ("R", "G", "B"))
+    return a, b
+
+
+def what_goes_wrong(root: Path = ROOT / "lessons") -> list[str]:
+    """Render the "What goes wrong" pairs into root/0N_*/images/wrong-*.png; return the figures."""
+    import numpy as np
+
+    figures = []
+    # Lesson 1: too few steps leave the silhouette unresolved.
+    right, wrong = pair(root, "01_marcher", "max-steps", render(scene("lesson1/sphere_mask", max_steps=64)),
+                        render(scene("lesson1/sphere_mask", max_steps=6)))
+    hits = int(right[..., 3].sum()), int(wrong[..., 3].sum())
+    figures.append(f"lesson 1: max_steps 64 hits {hits[0]} pixels, max_steps 6 hits {hits[1]}")
+
+    # Lesson 2: the seed's torus formula marched as if it were a distance.
+    torus = scene("lesson2/implicit_torus")
+    node = torus.objects[0]
+    r1, r2 = node.major_radius, node.minor_radius
+
+    def raw(x, y, z):  # the seed's (sqrt(x^2 + z^2) - r1)^2 + y^2 - r2^2, axis y, not divided by |grad f|
+        ring = math.sqrt(x * x + z * z) - r1
+        return ring * ring + y * y - r2 * r2
+
+    right, wrong = pair(root, "02_sdf", "naive-torus", render(torus), render(torus, parts=Parts(sdf=raw)))
+    differ = int((np.abs(right[..., :3] - wrong[..., :3]) > 1 / 255).any(axis=2).sum())
+    figures.append(f"lesson 2: marched naively, {differ} of {160 * 120} pixels differ; mean steps "
+          f"{right[..., 5].mean():.1f} (f / |grad f|) against {wrong[..., 5].mean():.1f} (raw f)")
+
+    # Lesson 3: a normal step far too large rounds the box's edges.
+    right, wrong = pair(root, "03_light_and_shadow", "normal-epsilon", render(scene("lesson3/soft_shadows")),
+                        render(scene("lesson3/soft_shadows", normal_epsilon=0.1)))
+    differ = int((np.abs(right[..., :3] - wrong[..., :3]) > 1 / 255).any(axis=2).sum())
+    figures.append(f"lesson 3: normal_epsilon 0.1 changes {differ} pixels (the box's edges and the sphere's rim)")
+
+    # Lesson 4: ping-pong mirrors, 1 bounce against 64.
+    mirrors = "stress/parallel_mirrors"
+    right, wrong = pair(root, "04_reflection", "ping-pong", render(scene(mirrors, max_bounces=64)),
+                        render(scene(mirrors, max_bounces=1)))
+    brightest = right[..., :3].max(), wrong[..., :3].max()
+    figures.append(f"lesson 4: brightest channel {brightest[0]:.3f} with 64 bounces, {brightest[1]:.3f} with 1")
+
+    # Lesson 5: smooth against sharp CSG: the seam becomes a fillet.
+    sharp = scene("lesson5/smooth_blend")
+    def unsmooth(node):
+        if not node.children:
+            return node
+        return replace(node, smooth=0.0, children=tuple(unsmooth(c) for c in node.children))
+
+    sharp = replace(sharp, objects=tuple(unsmooth(o) for o in sharp.objects))
+    right, wrong = pair(root, "05_csg", "sharp-seams", render(scene("lesson5/smooth_blend")), render(sharp))
+    differ = int((np.abs(right[..., :3] - wrong[..., :3]) > 1 / 255).any(axis=2).sum())
+    figures.append(f"lesson 5: without smoothing, {differ} pixels change (the seams)")
+    return figures

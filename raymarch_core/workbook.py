@@ -105,7 +105,10 @@ def page(title: str, body: str, nav: str) -> str:
 
 def build(out: Path, size: str = "160x120", render=None) -> list[Path]:
     """Write the workbook into ``out``; ``render(scene_path, folder)`` makes a scene's pictures."""
+    from .lessons import what_goes_wrong
+
     out.mkdir(parents=True, exist_ok=True)
+    what_goes_wrong(out)
     pages = []
     for lesson in LESSONS:
         folder = out / lesson.folder
