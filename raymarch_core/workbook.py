@@ -19,7 +19,8 @@ from .lessons import LESSONS
 STYLE = """body{font:16px/1.5 system-ui,sans-serif;max-width:60rem;margin:2rem auto;padding:0 1rem;color:#222}
 pre{background:#f4f4f4;padding:.8rem;overflow:auto}code{font-family:ui-monospace,monospace}
 table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:.3rem .5rem;vertical-align:top}
-img{max-width:100%;image-rendering:pixelated}nav{margin-bottom:1rem}"""
+img{max-width:100%;image-rendering:pixelated}nav{margin-bottom:1rem}
+.pair{display:grid;grid-template-columns:1fr 1fr;gap:1rem}.pair>div{min-width:0}.pair pre{font-size:12px}"""
 CHECK = """<script>
 window.addEventListener('load', function () {
   var images = Array.prototype.slice.call(document.images);
@@ -95,7 +96,28 @@ def markdown(text: str) -> str:
                 para.append(lines[k])
             out.append(f"<p>{inline(' '.join(para))}</p>")
         k += 1
-    return "\n".join(out)
+    return "\n".join(side_by_side(out))
+
+
+def side_by_side(blocks: list[str]) -> list[str]:
+    """A Python excerpt followed (after at most one paragraph) by its GLSL: two columns."""
+    out: list[str] = []
+    k = 0
+    while k < len(blocks):
+        here = blocks[k]
+        if here.startswith('<pre><code class="python">'):
+            ahead = blocks[k + 1:k + 3]
+            if ahead and ahead[0].startswith('<pre><code class="glsl">'):
+                out.append(f'<div class="pair"><div>{here}</div><div>{ahead[0]}</div></div>')
+                k += 2
+                continue
+            if len(ahead) == 2 and ahead[0].startswith("<p>") and ahead[1].startswith('<pre><code class="glsl">'):
+                out.append(f'<div class="pair"><div>{here}</div><div>{ahead[0]}{ahead[1]}</div></div>')
+                k += 3
+                continue
+        out.append(here)
+        k += 1
+    return out
 
 
 def page(title: str, body: str, nav: str) -> str:

@@ -31,6 +31,8 @@ def test_the_workbook_has_an_index_and_a_page_per_lesson(workbook):
         assert f'href="{lesson.folder}/index.html"' in index
         text = page.read_text()
         assert f"Lesson {lesson.number}" in text and "<pre><code" in text
+        if lesson.number != 2:  # the Python and its GLSL counterpart, side by side
+            assert '<div class="pair"><div><pre><code class="python">' in text
         for image in re.findall(r'<img alt="[^"]*" src="([^"]+)"', text):
             assert (page.parent / image).exists(), image
 
