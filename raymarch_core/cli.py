@@ -145,8 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
     stress.add_argument("--size", default="96x72", metavar="WxH", help="image size (default 96x72)")
     stress.add_argument("--case", dest="cases", action="append", default=[], metavar="NAME",
                         help="run only this case (repeatable)")
-    stress.add_argument("--engine", dest="engines", action="append", default=[], metavar="ENGINE",
-                        help="reference, gl-single or gl-double (repeatable; default all three)")
+    add_engines_option(stress)
     stress.add_argument("--workers", type=int, default=None, help="reference: processes (default: all cores)")
     stress.add_argument("--markdown", help="also write the table, with a header, to this Markdown file")
     stress.set_defaults(run=run_stress)
@@ -160,8 +159,7 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--knob", dest="knobs", action="append", default=[], metavar="NAME=V1,V2,...",
                        help="sweep this knob over these values (repeatable; default: every knob). Knobs: "
                             "epsilon, relative_epsilon, max_steps, normal_epsilon, relaxation, resolution")
-    study.add_argument("--engine", dest="engines", action="append", default=[], metavar="ENGINE",
-                       help="reference, gl-single or gl-double (repeatable; default all three)")
+    add_engines_option(study)
     study.add_argument("--size", default="64x48", metavar="WxH", help="image size (default 64x48)")
     study.add_argument("--repeats", type=int, default=3, help="timed repeats per gl setting (median; default 3)")
     study.add_argument("--workers", type=int, default=None, help="reference: processes (default: all cores)")
@@ -184,6 +182,21 @@ def add_render_options(parser: argparse.ArgumentParser) -> None:
                         help="gl: float32 (default) or float64 through GL_ARB_gpu_shader_fp64")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="show a progress bar (default: when stderr is a terminal)")
+
+
+def add_engines_option(parser: argparse.ArgumentParser) -> None:
+    """--engine, repeatable, for the commands that run every engine (stress, study)."""
+    parser.add_argument("--engine", dest="engines", action="append", default=[], metavar="ENGINE",
+                        help="reference, gl-single or gl-double (repeatable; default all three)")
+
+
+def chosen_engines(args: argparse.Namespace) -> list[str]:
+    from .stress import ENGINES
+
+    for engine in args.engines:
+        if engine not in ENGINES:
+            raise UsageError(f"--engine {engine}: expected one of {', '.join(ENGINES)}")
+    return args.engines or list(ENGINES)
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -436,15 +449,12 @@ def run_preview(args: argparse.Namespace) -> int:
 
 
 def run_stress(args: argparse.Namespace) -> int:
-    from .stress import CASE_NAMES, CASES, ENGINES
+    from .stress import CASE_NAMES, CASES
 
     unknown = [c for c in args.cases if c not in CASE_NAMES]
     if unknown:
         raise UsageError(f"--case {unknown[0]}: expected one of {', '.join(CASE_NAMES)}")
-    engines = args.engines or list(ENGINES)
-    for engine in engines:
-        if engine not in ENGINES:
-            raise UsageError(f"--engine {engine}: expected one of {', '.join(ENGINES)}")
+    engines = chosen_engines(args)
     check_workers(args.workers)
     size = parse_size(args.size)
     from .image import write_frame
@@ -479,17 +489,13 @@ def run_stress(args: argparse.Namespace) -> int:
 
 
 def run_study(args: argparse.Namespace) -> int:
-    from .stress import ENGINES
     from .study import DEFAULT_KNOBS, StudyError, parse_knob
 
     try:
         knobs = dict(parse_knob(k) for k in args.knobs) if args.knobs else dict(DEFAULT_KNOBS)
     except StudyError as err:
         raise UsageError(str(err)) from None
-    engines = args.engines or list(ENGINES)
-    for engine in engines:
-        if engine not in ENGINES:
-            raise UsageError(f"--engine {engine}: expected one of {', '.join(ENGINES)}")
+    engines = chosen_engines(args)
     if args.repeats < 1:
         raise UsageError(f"--repeats {args.repeats}: expected at least 1")
     check_workers(args.workers)
