@@ -18,7 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from math import radians, tan
 
-from .vec import Vec3, add, cross, length, normalize, scale, sub
+from .vec import Vec3, add, cross, length, normalize, scale, sub, unit
 
 PARALLEL_TOLERANCE = 1e-9
 
@@ -32,7 +32,7 @@ def fallback_up(forward: Vec3) -> Vec3:
 
 
 def is_parallel(forward: Vec3, up: Vec3) -> bool:
-    return length(cross(forward, normalize(up))) <= PARALLEL_TOLERANCE
+    return length(cross(forward, unit(up))) <= PARALLEL_TOLERANCE
 
 
 @dataclass(frozen=True)
@@ -57,9 +57,9 @@ class View:
 
 
 def make_view(position: Vec3, target: Vec3, up: Vec3, fov: float, width: int, height: int) -> View:
-    forward = normalize(sub(target, position))
+    forward = unit(sub(target, position))
     if is_parallel(forward, up):
         up = fallback_up(forward)
-    right = normalize(cross(forward, up))
+    right = unit(cross(forward, up))
     true_up = cross(right, forward)
     return View(position, forward, right, true_up, tan(radians(fov) / 2.0), width / height, width, height)

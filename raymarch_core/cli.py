@@ -10,26 +10,30 @@
     raymarch lesson N [--check]   a lesson's scenes on both engines, or grade its exercise
     raymarch workbook -o DIR      the lessons as HTML, with their pictures rendered afresh
 
-Exit codes: 0 done, 1 failed a check (or a shader failed to compile), 2 bad input
-(nothing written), 3 a needed part is missing (no OpenGL context), 130 interrupted.
+Exit codes: 0 done, 1 failed a check (or a shader failed to compile, or a bug), 2 bad
+input (nothing written), 3 a needed part is missing (no OpenGL context, no display),
+130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 import time
 import tomllib
 from collections import Counter
 from pathlib import Path
 from typing import Any
 
-from .schema import SceneError
+from .schema import SceneError, printable
 
 FAILED = 1
 BAD_INPUT = 2
 MISSING_PART = 3
 INTERRUPTED = 130
+TERMINATED = 143
 ENGINES = ("reference", "gl")
 
 
@@ -37,26 +41,77 @@ class UsageError(Exception):
     """Bad command-line input: reported in one line, exit code 2."""
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that the same clean-up runs (workers stopped, temporary
+    files removed), then exit 143."""
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated
+
+
 def main(argv: list[str] | None = None) -> int:
+    from . import files
+
     args = build_parser().parse_args(argv)
+    files.forget()
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        return run_command(args)
+    finally:
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGTERM, previous)
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """Run one parsed command; every failure becomes one line on stderr and an exit code."""
+    from .files import OutputError, kept_summary
+    from .gl import GLLimitError
+    from .image import ImageError
+    from .render import WorkerError
+
     try:
         return args.run(args)
-    except (SceneError, UsageError) as err:
-        print(f"raymarch: error: {err}", file=sys.stderr)
+    except (SceneError, UsageError, OutputError, ImageError, GLLimitError) as err:
+        error(str(err))
         return BAD_INPUT
+    except Terminated:
+        print(f"\nraymarch: terminated; {kept_summary()}", file=sys.stderr)
+        return TERMINATED
+    except KeyboardInterrupt:
+        print(f"\nraymarch: interrupted; {kept_summary()}", file=sys.stderr)
+        return INTERRUPTED
     except RuntimeError as err:
         from .gl import GLUnavailableError, ShaderError
 
         if isinstance(err, GLUnavailableError):
-            print(f"raymarch: error: {err}", file=sys.stderr)
+            error(str(err))
             return MISSING_PART
         if isinstance(err, ShaderError):
-            print(f"raymarch: error: the generated shader did not compile:\n{err}", file=sys.stderr)
+            error(f"the generated shader did not compile:\n{err}")
             return FAILED
-        raise
-    except KeyboardInterrupt:
-        print("\nraymarch: interrupted; nothing was written", file=sys.stderr)
-        return INTERRUPTED
+        if isinstance(err, WorkerError):
+            return internal_error(err, str(err))
+        return internal_error(err)
+    except Exception as err:  # a bug: one message, the traceback only when asked for
+        return internal_error(err)
+
+
+def error(message: str) -> None:
+    print(f"raymarch: error: {message}", file=sys.stderr)
+
+
+def internal_error(err: BaseException, details: str = "") -> int:
+    import os
+    import traceback
+
+    print(f"raymarch: internal error: {type(err).__name__}: {printable(str(err).splitlines()[0] if str(err) else '')}"
+          "\n  This is a bug in raymarch, not in your input; please report it with the command line. "
+          "Set RAYMARCH_DEBUG=1 to see the traceback.", file=sys.stderr)
+    if os.environ.get("RAYMARCH_DEBUG"):
+        print(details or "".join(traceback.format_exception(err)), file=sys.stderr)
+    return FAILED
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -146,7 +201,7 @@ def build_parser() -> argparse.ArgumentParser:
     stress.add_argument("--case", dest="cases", action="append", default=[], metavar="NAME",
                         help="run only this case (repeatable)")
     add_engines_option(stress)
-    stress.add_argument("--workers", type=int, default=None, help="reference: processes (default: all cores)")
+    stress.add_argument("--workers", type=workers_count, default=None, help="reference: processes (default: all cores)")
     stress.add_argument("--markdown", help="also write the table, with a header, to this Markdown file")
     stress.set_defaults(run=run_stress)
 
@@ -162,12 +217,12 @@ def build_parser() -> argparse.ArgumentParser:
     add_engines_option(study)
     study.add_argument("--size", default="64x48", metavar="WxH", help="image size (default 64x48)")
     study.add_argument("--repeats", type=int, default=3, help="timed repeats per gl setting (median; default 3)")
-    study.add_argument("--workers", type=int, default=None, help="reference: processes (default: all cores)")
+    study.add_argument("--workers", type=workers_count, default=None, help="reference: processes (default: all cores)")
     study.set_defaults(run=run_study)
 
     lessons = sub.add_parser("lessons", help="render the lesson scenes (the default job)")
     lessons.add_argument("-o", "--out", default="out", help="output folder (default: out)")
-    lessons.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    lessons.add_argument("--workers", type=workers_count, default=None, help="processes (default: all cores)")
     lessons.add_argument("--size", metavar="WxH", help="render every scene at this size instead of its own")
     lessons.set_defaults(run=run_default)
     return parser
@@ -177,7 +232,7 @@ def add_render_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--size", metavar="WxH", help="image size, overriding render.width and render.height")
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                         help="override a render or camera key, e.g. --set render.shading=normals (repeatable)")
-    parser.add_argument("--workers", type=int, default=None, help="reference: processes (default: all cores)")
+    parser.add_argument("--workers", type=workers_count, default=None, help="reference: processes (default: all cores)")
     parser.add_argument("--precision", choices=("single", "double"), default="single",
                         help="gl: float32 (default) or float64 through GL_ARB_gpu_shader_fp64")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
@@ -199,13 +254,35 @@ def chosen_engines(args: argparse.Namespace) -> list[str]:
     return args.engines or list(ENGINES)
 
 
-def parse_size(text: str) -> tuple[int, int]:
+def workers_count(text: str) -> int:
+    """--workers N, the same check for every command: 1 <= N <= the stated limit."""
+    from . import limits
+
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of processes, got {printable(text)!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected at least 1 process, got {n}")
+    if n > limits.WORKERS.value:
+        raise argparse.ArgumentTypeError(f"expected {limits.WORKERS.advice()}, got {n}")
+    return n
+
+
+def parse_size(text: str, option: str = "--size") -> tuple[int, int]:
+    """WIDTHxHEIGHT, within the stated limits (raymarch_core/limits.py)."""
+    from . import limits
+
     try:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
-        raise UsageError(f"--size {text}: expected WIDTHxHEIGHT, e.g. 64x48") from None
+        raise UsageError(f"{option} {printable(text)}: expected WIDTHxHEIGHT, e.g. 64x48") from None
     if w < 1 or h < 1:
-        raise UsageError(f"--size {text}: expected positive width and height")
+        raise UsageError(f"{option} {text}: expected positive width and height")
+    if max(w, h) > limits.SIDE.value:
+        raise UsageError(f"{option} {text}: expected {limits.SIDE.advice()}")
+    if w * h > limits.PIXELS.value:
+        raise UsageError(f"{option} {text}: expected an image of {limits.PIXELS.advice()}")
     return w, h
 
 
@@ -231,20 +308,16 @@ def load(path: str, overrides: dict[str, Any] | None = None):
 
     scene = load_scene(path, overrides)
     for warning in scene.warnings:
-        print(f"raymarch: warning: {path}: {warning}", file=sys.stderr)
+        print(f"raymarch: warning: {printable(path)}: {printable(warning)}", file=sys.stderr)
     return scene
 
 
 def run_render(args: argparse.Namespace) -> int:
-    from .image import ImageError, check_output_path, write_frame
+    from .image import check_output_path, write_frame
 
     overrides = parse_overrides(args.overrides, args.size)
     scene = load(args.scene, overrides)
-    try:
-        check_output_path(args.output)
-    except ImageError as err:
-        raise UsageError(str(err)) from None
-    check_workers(args.workers)
+    check_output_path(args.output, inputs=(args.scene,))
     if args.engine == "gl":
         from .gl import time_gl
 
@@ -253,13 +326,8 @@ def run_render(args: argparse.Namespace) -> int:
         frame, seconds = render_timed(scene, args.workers, args.progress, label=Path(args.scene).name)
     write_frame(frame, args.output)
     pixels = frame.width * frame.height
-    print(f"{args.output}: {frame.width}x{frame.height} in {seconds:.2f} s ({pixels / seconds:,.0f} px/s)")
+    print(f"{printable(args.output)}: {frame.width}x{frame.height} in {seconds:.2f} s ({pixels / seconds:,.0f} px/s)")
     return 0
-
-
-def check_workers(workers: int | None) -> None:
-    if workers is not None and workers < 1:
-        raise UsageError(f"--workers {workers}: expected at least 1")
 
 
 def blender_python() -> Path:
@@ -285,7 +353,12 @@ def call_blender(arguments: list[str]) -> int:
 
 
 def run_blender(args: argparse.Namespace) -> int:
+    from .files import check_output_file
+
     load(args.scene)  # the same validation first, with its message and exit code 2
+    check_output_file(args.output, (".blend",), (args.scene,))
+    if args.render:
+        check_output_file(args.render, (".png",), (args.scene, args.output), option="--render")
     arguments = [str(Path(args.scene).resolve()), "-o", str(Path(args.output).resolve()), "--engine", args.engine,
                  "--booleans", args.booleans, "--samples", str(args.samples)]
     if args.render:
@@ -336,64 +409,77 @@ def run_compare_mesh(args: argparse.Namespace, scene, folder: Path) -> int:
 
 
 def run_compare(args: argparse.Namespace) -> int:
-    from .compare import compare_frames, write_comparison
+    from .files import check_output_dir
 
     scene = load(args.scene, parse_overrides(args.overrides, args.size))
-    check_workers(args.workers)
-    folder = Path(args.out) if args.out else Path("out") / "compare" / Path(args.scene).stem
-    if folder.exists() and not folder.is_dir():
-        raise UsageError(f"-o {folder}: expected a folder")
+    folder = check_output_dir(Path(args.out) if args.out else Path("out") / "compare" / Path(args.scene).stem,
+                              (args.scene,))
     if args.against != "gl":
         return run_compare_mesh(args, scene, folder)
+    passed = compare_with_gl(scene, args.scene, folder, args.precision, args.workers, args.progress)
+    return 0 if passed else FAILED
+
+
+def compare_with_gl(scene, label: str, folder: Path, precision: str = "single", workers: int | None = None,
+                    progress: bool | None = None, echo=print) -> bool:
+    """Render ``scene`` with both engines, report the errors and timings through ``echo``, write
+    reference.png, gl.png and diff.png into ``folder``; True when within the tolerance."""
+    from .compare import compare_frames, write_comparison
     from .gl import renderer_name, time_gl
 
-    gl_frame, gl_seconds = time_gl(scene, args.precision, repeats=3)
-    reference, reference_seconds = render_timed(scene, args.workers, args.progress, label=Path(args.scene).name)
+    gl_frame, gl_seconds = time_gl(scene, precision, repeats=3)
+    reference, reference_seconds = render_timed(scene, workers, progress, label=Path(label).name)
     steps_shading = scene.render.shading == "steps"
-    comparison, disagreement = compare_frames(reference, gl_frame, args.precision, steps_shading)
+    comparison, disagreement = compare_frames(reference, gl_frame, precision, steps_shading)
     comparison.reference_seconds, comparison.gl_seconds = reference_seconds, gl_seconds
-    print(f"{args.scene}: reference (float64, {args.workers or 'all'} cores) against gl ({renderer_name()})")
-    print(comparison.report())
-    written = write_comparison(reference, gl_frame, disagreement, folder, args.precision, steps_shading)
-    print("images       " + ", ".join(str(p) for p in written))
-    return 0 if comparison.passed else FAILED
+    echo(f"{printable(label)}: reference (float64, {workers or 'all'} cores) against gl ({renderer_name()})")
+    echo(comparison.report())
+    written = write_comparison(reference, gl_frame, disagreement, folder, precision, steps_shading)
+    echo("images       " + ", ".join(str(p) for p in written))
+    return comparison.passed
 
 
 def run_lesson(args: argparse.Namespace) -> int:
+    from .files import check_output_dir
     from .lessons import LESSONS
 
     lesson = LESSONS[args.number - 1]
     size = parse_size(args.size)
-    out = Path(args.out) / f"lesson{lesson.number}"
+    out = check_output_dir(args.out) / f"lesson{lesson.number}"
     if args.check is not None:
         return grade(lesson, Path(args.check) if args.check else lesson.path / "exercise.py", out)
+    from .gl import context
+
+    context()  # no EGL: one message, before any scene
     print(f"Lesson {lesson.number}: {lesson.title} ({lesson.french}); read lessons/{lesson.folder}/README.md")
-    failed = 0
-    for scene in lesson.scenes:
+    failed = False
+    for path in lesson.scenes:
         print()
-        failed |= main(["compare", str(scene), "--size", args.size, "-o", str(out / scene.stem)])
+        scene = load(str(path), parse_overrides([], args.size))
+        failed |= not compare_with_gl(scene, str(path), out / path.stem)
     print(f"\nimages in {out}/: reference.png, gl.png and diff.png for each scene")
     del size
-    return failed
+    return FAILED if failed else 0
 
 
 def run_workbook(args: argparse.Namespace) -> int:
-    import contextlib
-    import io
-
+    from .files import check_output_dir
+    from .gl import context
     from .workbook import build
 
     parse_size(args.size)
+    out = check_output_dir(args.out)
+    context()  # no EGL: one message, before any page
     failed = []
 
-    def pictures(scene: Path, folder: Path) -> None:
-        with contextlib.redirect_stdout(io.StringIO()):
-            code = main(["compare", str(scene), "--size", args.size, "-o", str(folder)])
-        print(f"  {scene.parent.name}/{scene.stem}: {'pictures made' if code == 0 else 'OVER THE TOLERANCE'}")
-        if code:
-            failed.append(scene)
+    def pictures(path: Path, folder: Path) -> None:
+        scene = load(str(path), parse_overrides([], args.size))
+        passed = compare_with_gl(scene, str(path), folder, echo=lambda text: None)
+        print(f"  {path.parent.name}/{path.stem}: {'pictures made' if passed else 'OVER THE TOLERANCE'}")
+        if not passed:
+            failed.append(path)
 
-    pages = build(Path(args.out), args.size, pictures)
+    pages = build(out, args.size, pictures)
     print(f"workbook: {pages[0]} and {len(pages) - 1} lesson pages")
     return FAILED if failed else 0
 
@@ -436,16 +522,30 @@ def grade(lesson, path: Path, out: Path) -> int:
 
 
 def run_preview(args: argparse.Namespace) -> int:
+    import os
+
+    from .files import check_output_dir
+    from .gl import GLUnavailableError
+
     size = parse_size(args.size)
     load(args.scene)  # a missing or broken scene: its message and exit code 2, before any window
+    check_output_dir(args.out, (args.scene,))
+    no_display = (f"raymarch preview opens a window, and there is no display here ({{}}). Run it on a desktop, "
+                  f"or under a virtual one: xvfb-run raymarch preview {printable(args.scene)}; or render a still: "
+                  f"raymarch render {printable(args.scene)} -o scene.png --engine gl")
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise GLUnavailableError(no_display.format("DISPLAY is not set"))
     try:
         from .preview import run
     except ImportError as err:
-        from .gl import GLUnavailableError
-
         raise GLUnavailableError(f"the preview needs moderngl-window, pyglet and Pillow: pip install "
                                  f"'raymarch-workbook[preview]' ({err})") from None
-    return run(args.scene, size, args.out, args.backend, args.benchmark)
+    try:
+        return run(args.scene, size, args.out, args.backend, args.benchmark)
+    except Exception as err:
+        if "display" in type(err).__name__.lower() or "display" in str(err).lower():
+            raise GLUnavailableError(no_display.format(f"{type(err).__name__}: {err}")) from None
+        raise
 
 
 def run_stress(args: argparse.Namespace) -> int:
@@ -455,12 +555,18 @@ def run_stress(args: argparse.Namespace) -> int:
     if unknown:
         raise UsageError(f"--case {unknown[0]}: expected one of {', '.join(CASE_NAMES)}")
     engines = chosen_engines(args)
-    check_workers(args.workers)
     size = parse_size(args.size)
+    from .files import check_output_dir, check_output_file, write_text
     from .image import write_frame
     from .stress import run_case, table
 
-    out = Path(args.out)
+    out = check_output_dir(args.out)
+    if args.markdown:
+        check_output_file(args.markdown, option="--markdown")
+    if "gl-single" in engines or "gl-double" in engines:
+        from .gl import context
+
+        context()  # no EGL: one message now, not one per case
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     print(f"{'case':<20} {'engine':<10} {'NaN/inf':>7} {'hits off':>9} {'max |dZ|':>9} {'no steps':>8} "
@@ -478,11 +584,11 @@ def run_stress(args: argparse.Namespace) -> int:
                   f"{100 * row.out_of_steps:>7.1f}% {row.seconds:>6.2f}s  {'pass' if row.passed else 'FAIL'}: "
                   f"{row.detail}")
     text = table(rows)
-    (out / "table.md").write_text(text + "\n")
+    write_text(out / "table.md", text + "\n")
     if args.markdown:
         from .gl import renderer_name
 
-        Path(args.markdown).write_text(STABILITY_HEADER.format(size=args.size, gl=renderer_name()) + text + "\n")
+        write_text(args.markdown, STABILITY_HEADER.format(size=args.size, gl=renderer_name()) + text + "\n")
     failed = [r for r in rows if not r.passed]
     print(f"{len(rows) - len(failed)} of {len(rows)} checks passed; images and table.md in {out}/")
     return FAILED if failed else 0
@@ -498,12 +604,15 @@ def run_study(args: argparse.Namespace) -> int:
     engines = chosen_engines(args)
     if args.repeats < 1:
         raise UsageError(f"--repeats {args.repeats}: expected at least 1")
-    check_workers(args.workers)
     size = parse_size(args.size)
     scene = load(args.scene)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"-o {out}: expected a folder")
+    from .files import check_output_dir, write_text
+
+    out = check_output_dir(args.out, (args.scene,))
+    if any(engine.startswith("gl") for engine in engines):
+        from .gl import context
+
+        context()  # no EGL: one message now, not one per setting
     from .study import markdown, plot, relaxation_summary, sweep, write_csv
 
     out.mkdir(parents=True, exist_ok=True)
@@ -524,7 +633,7 @@ def run_study(args: argparse.Namespace) -> int:
         text += "\n\n| engine | relaxation | mean steps vs plain | change in % over 1/255 vs converged |\n"
         text += "|---|---:|---:|---:|\n" + "\n".join(
             f"| {e} | {w:g} | {100 * (ratio - 1):+.1f}% | {dp:+.2f} |" for e, w, ratio, dp in summary)
-    (out / "study.md").write_text(text + "\n")
+    write_text(out / "study.md", text + "\n")
     print(f"{len(rows)} settings measured: {csv_path}, {out / 'study.png'}, {out / 'study.md'}")
     return 0
 
@@ -613,10 +722,11 @@ def lesson_scenes() -> list[Path]:
 
 def run_default(args: argparse.Namespace) -> int:
     """The walk through the lessons, in order: each lesson's scenes rendered into out/."""
+    from .files import check_output_dir
     from .image import write_frame
     from .lessons import LESSONS
 
-    out = Path(args.out)
+    out = check_output_dir(args.out)
     if not lesson_scenes():
         raise UsageError(f"no lesson scenes found under {project_root() / 'scenes'}")
     print(f"The ray-marching workbook: {len(LESSONS)} lessons, rendered by the reference marcher into {out}/")

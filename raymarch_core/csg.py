@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from .nodes import CHILDREN, SDF, Node, register
-from .schema import non_negative
+from .schema import smooth_radius
 
 
 def union(a: float, b: float) -> float:
@@ -57,6 +57,12 @@ def smooth_difference(a: float, b: float, k: float) -> float:
     return -smooth_union(-a, b, k)
 
 
+SHARP = {"union": union, "intersection": intersection, "difference": difference}
+"""The sharp operators on two distances (the pair closures below inline the same lines)."""
+
+FOLD_AS_LOOP = 8
+"""Children past this many are folded by a loop (see Operator._fold_loop), not by nested calls."""
+
 GLSL_SMIN = """
 real smin(real a, real b, real k, real quarter_over_k) {
     real h = k - abs(a - b);
@@ -72,7 +78,7 @@ real smin(real a, real b, real k, real quarter_over_k) {
 class Operator(Node):
     """A CSG node: ``children`` (at least two) and an optional smooth radius."""
 
-    KEYS: ClassVar = {"children": CHILDREN, "smooth": non_negative}
+    KEYS: ClassVar = {"children": CHILDREN, "smooth": smooth_radius}
     smooth: float = 0.0
 
     signs: ClassVar = (1.0, 1.0, 1.0)
@@ -82,9 +88,41 @@ class Operator(Node):
     def distance(self, children: tuple[SDF, ...]) -> SDF:
         """Fold the children from the left: op(op(op(a, b), c), ...)."""
         f = children[0]
-        for g in children[1:]:
+        for g in children[1:FOLD_AS_LOOP]:
             f = self._smooth_pair(f, g) if self.smooth > 0.0 else self._sharp_pair(f, g)
-        return f
+        if len(children) <= FOLD_AS_LOOP:
+            return f
+        return self._fold_loop(f, children[FOLD_AS_LOOP:])
+
+    def _fold_loop(self, first: SDF, rest: tuple[SDF, ...]) -> SDF:
+        """The same fold as a loop, for many children: nested pairs would nest as many calls."""
+        combine = self._combine()
+
+        def folded(x: float, y: float, z: float) -> float:
+            a = first(x, y, z)
+            for g in rest:
+                a = combine(a, g(x, y, z))
+            return a
+
+        return folded
+
+    def _combine(self):
+        """op(a, b) on two distances, with exactly the arithmetic of the pair closures."""
+        if self.smooth == 0.0:
+            return SHARP[type(self).type_name]
+        sa, sb, sr = self.signs
+        k = self.smooth
+        quarter_over_k = 0.25 / k
+
+        def smooth(a: float, b: float) -> float:
+            a, b = sa * a, sb * b
+            h = k - abs(a - b)
+            m = a if a < b else b
+            if h > 0.0:
+                m -= h * h * quarter_over_k
+            return sr * m
+
+        return smooth
 
     def _smooth_pair(self, f: SDF, g: SDF) -> SDF:
         """smin inlined, with the signs that make it smax (see ``signs``)."""

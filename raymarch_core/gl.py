@@ -27,6 +27,23 @@ class GLUnavailableError(RuntimeError):
     """No usable OpenGL context (or no fp64 for double precision)."""
 
 
+class GLLimitError(ValueError):
+    """An image larger than the GL driver can draw: bad input for this engine (exit code 2)."""
+
+
+def check_size(width: int, height: int, ctx=None) -> None:
+    """Refuse, before drawing, a size past the driver's texture or viewport limits."""
+    ctx = ctx or context()
+    info = ctx.info
+    side = int(info.get("GL_MAX_TEXTURE_SIZE", 0) or 0)
+    viewport = info.get("GL_MAX_VIEWPORT_DIMS", (side, side)) or (side, side)
+    most_w, most_h = min(side, int(viewport[0])), min(side, int(viewport[1]))
+    if side and (width > most_w or height > most_h):
+        raise GLLimitError(f"{width}x{height}: the gl engine's driver ({info['GL_RENDERER']}) draws at most "
+                           f"{most_w}x{most_h} (GL_MAX_TEXTURE_SIZE, GL_MAX_VIEWPORT_DIMS); use a smaller "
+                           "--size, or --engine reference")
+
+
 class ShaderError(RuntimeError):
     """The driver refused the generated shader; the message shows the source around the error."""
 
@@ -70,6 +87,13 @@ def program(source: str, ctx=None):
     return _programs[key]
 
 
+def forget_programs() -> None:
+    """Release every cached program (a long run over many scenes would keep them all)."""
+    for prog in _programs.values():
+        prog.release()
+    _programs.clear()
+
+
 def explain_compile_error(message: str, source: str, around: int = 3) -> str:
     """The driver's message, then the generated lines around each line it names."""
     lines = source.splitlines()
@@ -106,11 +130,16 @@ def render_gl(scene: Scene, precision: str = "single", general: str = "") -> Fra
     import numpy as np
 
     ctx = context()
-    prog = program(generate(scene, precision, general))
     width, height = scene.render.width, scene.render.height
-    colour = ctx.texture((width, height), 4, dtype="f4")
-    aux = ctx.texture((width, height), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[colour, aux])
+    check_size(width, height, ctx)
+    prog = program(generate(scene, precision, general))
+    try:
+        colour = ctx.texture((width, height), 4, dtype="f4")
+        aux = ctx.texture((width, height), 4, dtype="f4")
+        fbo = ctx.framebuffer(color_attachments=[colour, aux])
+    except Exception as err:
+        raise GLLimitError(f"{width}x{height}: the GL driver could not make the float targets ({err}); "
+                           "use a smaller --size, or --engine reference") from None
     vao = ctx.vertex_array(prog, [])
     try:
         set_uniforms(prog, scene, width, height)
@@ -177,6 +206,7 @@ def frame_time(scene: Scene, precision: str = "single", repeats: int = 5, genera
     ctx = context()
     prog = program(generate(scene, precision, general))
     width, height = scene.render.width, scene.render.height
+    check_size(width, height, ctx)
     targets = [ctx.texture((width, height), 4, dtype="f4") for _ in range(2)]
     fbo = ctx.framebuffer(color_attachments=targets)
     vao = ctx.vertex_array(prog, [])

@@ -348,10 +348,11 @@ class Generator:
         children = [self.node_function(child) for child in node.children]
         k = self.ids[id(node)] = len(self.ids)
         q, prelude = self.local_point(node)
-        if isinstance(node, Operator):
-            expr = f"{children[0]}({q})"
+        if isinstance(node, Operator):  # folded left as statements: a long nested expression compiles slowly
+            prelude += f"    real d = {children[0]}({q});\n"
             for child in children[1:]:
-                expr = node.glsl(expr, f"{child}({q})", self.lit)
+                prelude += f"    d = {node.glsl('d', f'{child}({q})', self.lit)};\n"
+            expr = "d"
         else:
             expr = node.glsl(q, self.lit)
         if node.has_transform and (node.scale != 1.0 or node.rotate != (0.0, 0.0, 0.0)):

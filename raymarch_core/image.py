@@ -59,14 +59,14 @@ def srgb_decode(encoded: np.ndarray) -> np.ndarray:
     return np.where(c <= 0.04045, c / 12.92, np.power((c + 0.055) / 1.055, 2.4))
 
 
-def check_output_path(path: str | Path) -> Path:
-    """Refuse an output path we cannot write, before any rendering starts."""
-    path = Path(path)
-    if path.suffix.lower() not in FORMATS:
-        raise ImageError(f"{path}: expected an output file ending in .png or .exr")
-    if not path.parent.is_dir():
-        raise ImageError(f"{path}: the folder {path.parent} does not exist")
-    return path
+def check_output_path(path: str | Path, inputs: tuple[str | Path, ...] = (), option: str = "-o") -> Path:
+    """Refuse an output image we cannot write, before any rendering starts."""
+    from .files import OutputError, check_output_file
+
+    try:
+        return check_output_file(path, FORMATS, inputs, option)
+    except OutputError as err:
+        raise ImageError(str(err)) from None
 
 
 def write_frame(frame: Frame, path: str | Path) -> Path:
@@ -82,8 +82,24 @@ def write_frame(frame: Frame, path: str | Path) -> Path:
     return write_pixels(pixels.astype(np.float32), path, CHANNELS)
 
 
+EXR_DATE = "2000:01:01 00:00:00"
+"""The DateTime written into every EXR (OpenImageIO would write the clock's), so that the
+same scene gives the same bytes whatever the run; SOURCE_DATE_EPOCH overrides it."""
+
+
+def _date_time() -> str:
+    import time
+
+    epoch = os.environ.get("SOURCE_DATE_EPOCH", "")
+    if epoch.isdigit():
+        return time.strftime("%Y:%m:%d %H:%M:%S", time.gmtime(int(epoch)))
+    return EXR_DATE
+
+
 def write_pixels(pixels: np.ndarray, path: str | Path, channels: tuple[str, ...]) -> Path:
-    """Write an (h, w, c) uint8 or float32 array atomically."""
+    """Write an (h, w, c) uint8 or float32 array atomically (see files.atomic_path)."""
+    from .files import OutputError, atomic_path, resolve_link
+
     oiio = _oiio()
     path = Path(path)
     height, width, nchannels = pixels.shape
@@ -92,19 +108,20 @@ def write_pixels(pixels: np.ndarray, path: str | Path, channels: tuple[str, ...]
     spec.channelnames = tuple(channels)
     if path.suffix.lower() == ".exr":
         spec.attribute("compression", "zip")
-    temporary = path.with_name(f".{path.stem}.partial-{os.getpid()}{path.suffix}")
-    out = oiio.ImageOutput.create(str(temporary))
-    if out is None:
-        raise ImageError(f"{path}: OpenImageIO cannot write this format: {oiio.geterror()}")
+        spec.attribute("DateTime", _date_time())
     try:
-        if not out.open(str(temporary), spec) or not out.write_image(pixels):
-            raise ImageError(f"{path}: {out.geterror()}")
-        out.close()
-        os.replace(temporary, path)
-    finally:
-        if temporary.exists():
-            temporary.unlink()
-    return path
+        with atomic_path(path) as temporary:
+            out = oiio.ImageOutput.create(str(temporary))
+            if out is None:
+                raise ImageError(f"{path}: OpenImageIO cannot write this format: {oiio.geterror()}")
+            try:
+                if not out.open(str(temporary), spec) or not out.write_image(pixels):
+                    raise ImageError(f"{path}: could not write it ({out.geterror()}); nothing was written")
+            finally:
+                out.close()
+    except OutputError as err:
+        raise ImageError(str(err)) from None
+    return resolve_link(path)
 
 
 def read_image(path: str | Path) -> tuple[np.ndarray, tuple[str, ...]]:

@@ -18,8 +18,13 @@ The debug shadings (all take the background on a miss, except "steps"):
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
+import signal
+import sys
+import threading
+import traceback
 from array import array
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -192,12 +197,44 @@ def used_materials(scene: Scene) -> set[int]:
 
 # --- the image loop, in parallel tiles -------------------------------------------
 
+class WorkerError(RuntimeError):
+    """A worker process failed (a bug: the scene was already shaded once in the parent).
+    Its message carries the worker's traceback as text, so it always pickles."""
+
+
 _worker: tuple[Shader, View] | None = None
+_worker_failure: str = ""
 
 
 def _start_worker(scene: Scene, parts: Parts = REFERENCE) -> None:
     global _worker
     _worker = (make_shader(scene, parts), view_of(scene))
+
+
+def _start_pool_worker(scene: Scene) -> None:
+    """A pool process's initializer.  It must never raise: multiprocessing would start a new
+    process in its place, forever.  A failure is kept and reported by the first band."""
+    global _worker_failure
+    _quiet_signals()
+    try:
+        _start_worker(scene)
+    except BaseException:
+        _worker_failure = traceback.format_exc()
+
+
+def _quiet_signals() -> None:
+    """In a worker: Ctrl-C is the parent's to handle (it stops the pool), SIGTERM simply ends
+    the process, and so does the parent's death (Linux), so no orphan goes on computing."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):  # pragma: no cover - no prctl
+            pass
 
 
 def _render_rows(rows: tuple[int, int]) -> tuple[int, array]:
@@ -208,6 +245,16 @@ def _render_rows(rows: tuple[int, int]) -> tuple[int, array]:
         for i in range(view.width):
             out.extend(shader(*view.ray(i, j)))
     return rows[0], out
+
+
+def _render_rows_in_pool(rows: tuple[int, int]) -> tuple[int, array]:
+    if _worker_failure:
+        raise WorkerError(f"a worker could not start:\n{_worker_failure}")
+    try:
+        return _render_rows(rows)
+    except Exception:
+        raise WorkerError(f"a worker failed on rows {rows[0]}..{rows[1] - 1}:\n"
+                            f"{traceback.format_exc()}") from None
 
 
 def tiles(height: int, workers: int) -> list[tuple[int, int]]:
@@ -240,16 +287,29 @@ def render(scene: Scene, workers: int | None = None, progress: Callable[[int, in
 
 def _run_bands(scene: Scene, bands: list[tuple[int, int]], workers: int,
                parts: Parts = REFERENCE) -> Iterator[tuple[int, array]]:
+    _start_worker(scene, parts)  # here first: a scene that cannot be shaded fails once, in this process
     if workers == 1 or len(bands) == 1:
-        _start_worker(scene, parts)
         yield from map(_render_rows, bands)
         return
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     context = multiprocessing.get_context(method)
-    pool = context.Pool(min(workers, len(bands)), initializer=_start_worker, initargs=(scene,))
+    with _signals_ignored():  # a Ctrl-C while the workers start would reach them before they ignore it
+        pool = context.Pool(min(workers, len(bands)), initializer=_start_pool_worker, initargs=(scene,))
     try:
-        yield from pool.imap_unordered(_render_rows, bands)
+        yield from pool.imap_unordered(_render_rows_in_pool, bands)
         pool.close()
     finally:
         pool.terminate()
         pool.join()
+
+
+@contextlib.contextmanager
+def _signals_ignored() -> Iterator[None]:
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)

@@ -12,7 +12,7 @@ from dataclasses import MISSING, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from . import csg, sdf  # noqa: F401 - importing them registers the node types
+from . import csg, limits, sdf  # noqa: F401 - importing them registers the node types
 from .camera import fallback_up, is_parallel
 from .nodes import CHILDREN, NODE_TYPES, Node, node_type_names
 from .schema import (
@@ -23,6 +23,7 @@ from .schema import (
     choice,
     colour,
     direction,
+    divisor,
     integer,
     non_negative,
     number,
@@ -32,7 +33,7 @@ from .schema import (
     unit_interval,
     vec3,
 )
-from .vec import Vec3, length, normalize, sub
+from .vec import Vec3, length, sub, unit
 
 FORMAT = 1
 SHADINGS = ("mask", "depth", "steps", "flat", "normals", "lit")
@@ -129,14 +130,14 @@ CAMERA_KEYS = {
     "fov": (positive, Camera.fov),
 }
 RENDER_KEYS = {
-    "width": (integer(1), Render.width),
-    "height": (integer(1), Render.height),
+    "width": (integer(1, limits.SIDE), Render.width),
+    "height": (integer(1, limits.SIDE), Render.height),
     "background": (colour, Render.background),
     "shading": (choice(*SHADINGS), Render.shading),
     "shadows": (choice(*SHADOWS), Render.shadows),
     "soft_shadow_k": (positive, Render.soft_shadow_k),
-    "max_bounces": (integer(0), Render.max_bounces),
-    "max_steps": (integer(1), Render.max_steps),
+    "max_bounces": (integer(0, limits.BOUNCES), Render.max_bounces),
+    "max_steps": (integer(1, limits.STEPS), Render.max_steps),
     "epsilon": (non_negative, Render.epsilon),
     "relative_epsilon": (boolean, Render.relative_epsilon),
     "max_distance": (positive, Render.max_distance),
@@ -160,7 +161,7 @@ MATERIAL_KEYS = {
 }
 TRANSFORM_KEYS = {
     "material": (string, None),
-    "scale": (positive, 1.0),
+    "scale": (divisor, 1.0),
     "rotate": (vec3, (0.0, 0.0, 0.0)),
     "translate": (vec3, (0.0, 0.0, 0.0)),
 }
@@ -171,10 +172,16 @@ def load_scene(path: str | Path, overrides: dict[str, Any] | None = None) -> Sce
     """Read and validate a scene file.  ``overrides`` maps dotted keys
     (``"render.width"``) to values applied before validation."""
     path = Path(path)
+    most = limits.SCENE_BYTES.value
     try:
-        text = path.read_text(encoding="utf-8")
+        with path.open("rb") as handle:  # reads no further than the limit: /dev/zero is a file too
+            raw = handle.read(most + 1)
     except OSError as err:
         raise SceneError(str(path), "", "a readable scene file", err.strerror or str(err)) from None
+    if len(raw) > most:
+        raise SceneError(str(path), "", f"a scene file of {limits.SCENE_BYTES.advice()}")
+    try:
+        text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise SceneError(str(path), "", "a UTF-8 text file") from None
     return loads_scene(text, str(path), overrides)
@@ -185,6 +192,9 @@ def loads_scene(text: str, source: str = "<scene>", overrides: dict[str, Any] | 
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise SceneError(source, "", f"valid TOML ({err})") from None
+    except RecursionError:
+        raise SceneError(source, "", f"TOML nested less deeply (tomllib gave up); a scene allows "
+                                     f"{limits.DEPTH.advice()}") from None
     return scene_from_dict(data, source, overrides)
 
 
@@ -192,6 +202,7 @@ def scene_from_dict(data: dict[str, Any], source: str = "<scene>", overrides: di
     try:
         for key, value in (overrides or {}).items():
             _override(data, key, value)
+        check_size(data)
         return _read_scene(data, source)
     except KeyPathError as err:
         raise SceneError(source, err.path, err.expected, err.got, err.problem) from None
@@ -209,6 +220,46 @@ def _override(data: dict[str, Any], dotted: str, value: Any) -> None:
     target[key] = value
 
 
+def check_size(data: dict[str, Any]) -> None:
+    """Refuse, before reading any node, a tree deeper or larger than the limits, and any value
+    nested deeper than a tree may be.  Walked with an explicit stack: no recursion to run out of."""
+    most_depth, most_nodes = limits.DEPTH.value, limits.NODES.value
+    objects = data.get("objects", [])
+    stack: list[tuple[Any, str, int]] = [(v, f"objects[{k}]", 1) for k, v in
+                                         enumerate(objects if isinstance(objects, list) else [])][::-1]
+    count = 0
+    while stack:
+        node, path, depth = stack.pop()
+        if not isinstance(node, dict):
+            continue
+        count += 1
+        if count > most_nodes:
+            raise KeyPathError(path, f"a scene of {limits.NODES.advice()}", problem="too many nodes")
+        if depth > most_depth:
+            raise KeyPathError(path, f"a tree of {limits.DEPTH.advice()}", problem="nested too deeply")
+        kids = node.get("children")
+        if isinstance(kids, list):
+            stack.extend((kid, f"{path}.children[{k}]", depth + 1) for k, kid in reversed(list(enumerate(kids))))
+    values: list[tuple[Any, str, int]] = [(data, "", 0)]
+    most_nesting = 2 * most_depth + 8  # a node level is a table and its children array
+    while values:
+        value, path, nesting = values.pop()
+        if nesting > most_nesting:
+            raise KeyPathError(path, f"values nested at most {most_nesting} levels (a scene allows "
+                                     f"{limits.DEPTH.advice()})", problem="nested too deeply")
+        if isinstance(value, dict):
+            values.extend((v, f"{path}.{k}" if path else str(k), nesting + 1) for k, v in value.items())
+        elif isinstance(value, list):
+            values.extend((v, f"{path}[{k}]", nesting + 1) for k, v in enumerate(value))
+
+
+def check_pixels(render: Render) -> None:
+    most = limits.PIXELS.value
+    if render.width * render.height > most:
+        raise KeyPathError("render.width", f"an image of {limits.PIXELS.advice()}",
+                           f"{render.width}x{render.height} = {render.width * render.height:,} pixels")
+
+
 def _read_scene(data: dict[str, Any], source: str) -> Scene:
     for key in data:
         if key not in TOP_KEYS:
@@ -223,6 +274,7 @@ def _read_scene(data: dict[str, Any], source: str) -> Scene:
     warnings: list[str] = []
     camera = _read_camera(data["camera"], warnings)
     render = Render(**read_table(data.get("render", {}), "render", RENDER_KEYS))
+    check_pixels(render)
     lights = tuple(_read_light(v, f"lights[{k}]") for k, v in enumerate(_array(data, "lights")))
     materials = _read_materials(data.get("materials", {}))
     names = {m.name for m in materials}
@@ -244,11 +296,14 @@ def _read_camera(raw: Any, warnings: list[str]) -> Camera:
     if cam["fov"] >= 180.0:
         raise KeyPathError("camera.fov", "a field of view below 180 degrees", cam["fov"])
     offset = sub(cam["target"], cam["position"])
-    if length(offset) == 0.0:
+    if offset == (0.0, 0.0, 0.0):
         raise KeyPathError("camera.target", "a point different from camera.position", list(cam["target"]))
-    if length(cam["up"]) == 0.0:
+    if length(offset) == 0.0:
+        raise KeyPathError("camera.target", "a point farther from camera.position (their distance underflows "
+                                            "to 0)", list(cam["target"]))
+    if cam["up"] == (0.0, 0.0, 0.0):
         raise KeyPathError("camera.up", "a non-zero vector", list(cam["up"]))
-    forward = normalize(offset)
+    forward = unit(offset)
     if is_parallel(forward, cam["up"]):
         cam["up"] = fallback_up(forward)
         warnings.append(f"camera.up is parallel to the view direction; using {list(cam['up'])} instead")

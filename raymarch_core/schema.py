@@ -12,6 +12,9 @@ import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
+from .limits import MAGNITUDE, SMALLEST_DIVISOR
+from .vec import unit
+
 Check = Callable[[Any, str], Any]
 
 
@@ -27,7 +30,7 @@ class KeyPathError(ValueError):
 
     def describe(self) -> str:
         problem = f"{self.problem}; " if self.problem else ""
-        text = f"{self.path or '(top level)'}: {problem}expected {self.expected}"
+        text = f"{printable(self.path) or '(top level)'}: {problem}expected {self.expected}"
         if self.got is not ...:
             text += f", got {_show(self.got)}"
         return text
@@ -41,12 +44,23 @@ class SceneError(ValueError):
         self.path = path
         self.expected = expected
         detail = KeyPathError(path, expected, got, problem).describe()
-        super().__init__(f"{file}: {detail}")
+        super().__init__(f"{printable(file)}: {detail}")
+
+
+def printable(text: str) -> str:
+    """``text`` with control characters (terminal escapes, newlines) written as escapes,
+    so that a name from a file cannot clear the screen or fake a line of output."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def _show(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+    try:
+        text = repr(value)  # repr escapes control characters inside strings
+    except RecursionError:
+        return "a value nested too deeply to show"
+    return printable(text if len(text) <= 60 else text[:57] + "...")
 
 
 REQUIRED = object()
@@ -54,10 +68,15 @@ REQUIRED = object()
 
 
 def number(value: Any, path: str) -> float:
+    """A finite number of magnitude at most 1e18 (see limits.MAGNITUDE), as a float."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise KeyPathError(path, "a number", value)
-    if not math.isfinite(value):
+    if isinstance(value, float) and not math.isfinite(value):
         raise KeyPathError(path, "a finite number", value)
+    if abs(value) > MAGNITUDE:  # compared before float(): a 400-digit integer has no float
+        shown = value if isinstance(value, float) else f"an integer of {len(str(abs(value)))} digits"
+        raise KeyPathError(path, f"a number of magnitude at most {MAGNITUDE:g} (the float32 fast path "
+                                 "must be able to square it)", shown)
     return float(value)
 
 
@@ -66,6 +85,21 @@ def positive(value: Any, path: str) -> float:
     if x <= 0.0:
         raise KeyPathError(path, "a positive number", value)
     return x
+
+
+def divisor(value: Any, path: str) -> float:
+    """A positive number that the shader may divide by: at least limits.SMALLEST_DIVISOR."""
+    x = positive(value, path)
+    if x < SMALLEST_DIVISOR:
+        raise KeyPathError(path, f"a positive number of at least {SMALLEST_DIVISOR:g} (its reciprocal must stay "
+                                 "finite in float32)", value)
+    return x
+
+
+def smooth_radius(value: Any, path: str) -> float:
+    """0 (sharp) or a divisor (the shader writes 1 / (4 k))."""
+    x = non_negative(value, path)
+    return divisor(value, path) if x != 0.0 else 0.0
 
 
 def non_negative(value: Any, path: str) -> float:
@@ -82,12 +116,17 @@ def unit_interval(value: Any, path: str) -> float:
     return x
 
 
-def integer(minimum: int) -> Check:
+def integer(minimum: int, limit=None) -> Check:
+    """An integer >= minimum; with a :class:`~raymarch_core.limits.Limit`, also at most its value."""
+
     def check(value: Any, path: str) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise KeyPathError(path, f"an integer >= {minimum}", value)
         if value < minimum:
             raise KeyPathError(path, f"an integer >= {minimum}", value)
+        if limit is not None and value > limit.value:
+            shown = value if value < 10**18 else f"an integer of {len(str(value))} digits"
+            raise KeyPathError(path, limit.advice(), shown)
         return value
 
     return check
@@ -132,11 +171,10 @@ def positive_vec3(value: Any, path: str) -> tuple[float, float, float]:
 
 def direction(value: Any, path: str) -> tuple[float, float, float]:
     """A non-zero vector, returned normalised."""
-    x, y, z = vec3(value, path)
-    n = math.sqrt(x * x + y * y + z * z)
-    if n == 0.0:
+    v = vec3(value, path)
+    if v == (0.0, 0.0, 0.0):
         raise KeyPathError(path, "a non-zero vector", value)
-    return (x / n, y / n, z / n)
+    return unit(v)
 
 
 def colour(value: Any, path: str) -> tuple[float, float, float]:

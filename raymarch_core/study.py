@@ -166,9 +166,13 @@ def sweep(scene: Scene, knobs: dict[str, list], engines: list[str], repeats: int
 
 
 def write_csv(rows: Iterator[dict], path: Path, progress: Callable[[dict], None] | None = None) -> list[dict]:
-    """Append rows to the CSV as they come (flushed each time); returns them."""
+    """Append rows to the CSV as they come (flushed each time); returns them.  The CSV is
+    meant to survive an interrupt: it holds every setting measured so far."""
+    from .files import record
+
     done = []
     with path.open("w", newline="") as handle:
+        record(path, "the settings measured so far")
         writer = csv.DictWriter(handle, fieldnames=COLUMNS)
         writer.writeheader()
         handle.flush()
@@ -223,7 +227,10 @@ def plot(rows: list[dict], path: Path, title: str) -> None:
     ax.set_title(title)
     ax.legend(fontsize=6, ncol=3, loc="upper right")
     fig.tight_layout()
-    fig.savefig(path)
+    from .files import atomic_path
+
+    with atomic_path(path) as temporary:
+        fig.savefig(temporary, format=path.suffix.lstrip(".") or "png")
     plt.close(fig)
 
 

@@ -44,3 +44,14 @@ def normalize(a: Vec3) -> Vec3:
     """a / |a|.  The caller makes sure ``a`` is not the zero vector."""
     n = length(a)
     return (a[0] / n, a[1] / n, a[2] / n)
+
+
+def unit(a: Vec3) -> Vec3:
+    """a / |a| for any non-zero a, even one whose squared length under- or overflows:
+    such an a is scaled by its largest component first.  Other vectors get exactly
+    :func:`normalize`'s bits."""
+    n2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2]
+    if 1e-300 < n2 < 1e300:
+        return normalize(a)
+    m = max(abs(a[0]), abs(a[1]), abs(a[2]))
+    return normalize((a[0] / m, a[1] / m, a[2] / m))

@@ -127,6 +127,7 @@ def page(title: str, body: str, nav: str) -> str:
 
 def build(out: Path, size: str = "160x120", render=None) -> list[Path]:
     """Write the workbook into ``out``; ``render(scene_path, folder)`` makes a scene's pictures."""
+    from .files import write_text
     from .lessons import what_goes_wrong
 
     out.mkdir(parents=True, exist_ok=True)
@@ -143,12 +144,12 @@ def build(out: Path, size: str = "160x120", render=None) -> list[Path]:
             nav += f' · <a href="../{LESSONS[lesson.number].folder}/index.html">next</a>'
         text = (lesson.path / "README.md").read_text()
         target = folder / "index.html"
-        target.write_text(page(f"Lesson {lesson.number}: {lesson.title}", markdown(text), nav))
+        write_text(target, page(f"Lesson {lesson.number}: {lesson.title}", markdown(text), nav))
         pages.append(target)
     items = "".join(f'<li><a href="{lesson.folder}/index.html">Lesson {lesson.number}: {html.escape(lesson.title)}'
                     f"</a> (<em>{html.escape(lesson.french)}</em>)</li>" for lesson in LESSONS)
     index = out / "index.html"
-    index.write_text(page("The ray-marching workbook", "<h1>The ray-marching workbook</h1>\n<p>Sphere tracing "
+    write_text(index, page("The ray-marching workbook", "<h1>The ray-marching workbook</h1>\n<p>Sphere tracing "
                           "signed distance functions, lesson by lesson; every picture rendered by the code as it "
                           f"is.</p>\n<ol>{items}</ol>", ""))
     return [index, *pages]

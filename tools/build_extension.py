@@ -26,7 +26,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 ADDON = ROOT / "blender_addon"
 CORE = ROOT / "raymarch_core"
-VENDORED = ["__init__", "vec", "schema", "nodes", "sdf", "transform", "csg", "camera", "scene", "compile", "mesh"]
+VENDORED = ["__init__", "vec", "limits", "schema", "nodes", "sdf", "transform", "csg", "camera", "scene", "compile",
+            "mesh"]
 """The modules the add-on needs; all standard library only (tests/test_imports.py checks)."""
 
 

@@ -1,0 +1,62 @@
+"""The stated limits: what one scene or one command may ask for.
+
+A scene is data, and data can ask for anything: a billion steps, a hundred
+thousand pixels a side, a union of ten thousand spheres.  Each limit below is
+checked before any work starts (by the loader, or by the command for its own
+options), and its message says the limit and how to raise it.  The defaults
+allow every size used in the docs and benchmarks (2560x1920 at most).
+
+The number limits are not settings: they keep every value, and every value
+derived from one, finite in the float32 fast path (|x| <= 1e18, so a squared
+length stays below float32's 3.4e38; scale and smooth >= 1e-18, so their
+reciprocals obey the same bound).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+MAGNITUDE = 1e18
+"""The largest magnitude of any number in a scene."""
+
+SMALLEST_DIVISOR = 1e-18
+"""The smallest non-zero scale or smooth radius (the shader writes 1/scale and 1/(4 smooth))."""
+
+GLSL_INT = 2**31 - 1
+"""GLSL's int is 32-bit: max_steps and max_bounces can never exceed it, whatever the limit says."""
+
+
+@dataclass(frozen=True)
+class Limit:
+    """A limit with a default and the environment variable that raises it."""
+
+    variable: str
+    default: int
+    what: str
+
+    @property
+    def value(self) -> int:
+        text = os.environ.get(self.variable, "")
+        if not text:
+            return self.default
+        try:
+            value = int(text.replace("_", ""))
+        except ValueError:
+            return self.default
+        return max(1, value)
+
+    def advice(self) -> str:
+        return f"at most {self.value:,} {self.what} (set {self.variable} to raise the limit)"
+
+
+PIXELS = Limit("RAYMARCH_MAX_PIXELS", 16_777_216, "pixels")
+SIDE = Limit("RAYMARCH_MAX_SIDE", 16_384, "pixels on a side")
+STEPS = Limit("RAYMARCH_MAX_STEPS", 100_000, "march steps")
+BOUNCES = Limit("RAYMARCH_MAX_BOUNCES", 64, "mirror bounces")
+NODES = Limit("RAYMARCH_MAX_NODES", 1_000, "nodes")
+DEPTH = Limit("RAYMARCH_MAX_DEPTH", 64, "levels of nested nodes")
+SCENE_BYTES = Limit("RAYMARCH_MAX_SCENE_BYTES", 1_048_576, "bytes")
+WORKERS = Limit("RAYMARCH_MAX_WORKERS", 256, "worker processes")
+
+ALL = (PIXELS, SIDE, STEPS, BOUNCES, NODES, DEPTH, SCENE_BYTES, WORKERS)
