@@ -16,7 +16,7 @@ demo: $(STAMP)
 	$(BIN)/raymarch
 
 test: $(STAMP) $(BLENDER_STAMP)
-	@tools/check-system.sh $(PYTHON) --gl --window
+	@tools/install-system.sh $(PYTHON)
 	$(BIN)/ruff check raymarch_core tests benchmarks tools blender_addon
 	$(BIN)/python -m pytest -n 2
 	$(BLENDER_VENV)/bin/python -m pytest -n 2 tests/blender
@@ -24,7 +24,7 @@ test: $(STAMP) $(BLENDER_STAMP)
 blender-env: $(BLENDER_STAMP)
 
 $(BLENDER_STAMP): pyproject.toml
-	@tools/check-system.sh $(PYTHON)
+	@tools/install-system.sh $(PYTHON)
 	$(PYTHON) -m venv $(BLENDER_VENV)
 	$(BLENDER_VENV)/bin/python -m pip install --quiet --upgrade pip
 	$(BLENDER_VENV)/bin/python -m pip install --quiet -e ".[blender]" pytest pytest-xdist
@@ -39,7 +39,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/preview_fps.py
 
 $(STAMP): pyproject.toml
-	@tools/check-system.sh $(PYTHON)
+	@tools/install-system.sh $(PYTHON) --base
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]"

@@ -677,8 +677,13 @@ def render_timed(scene, workers: int | None, progress: bool | None, label: str):
 
 def run_check(args: argparse.Namespace) -> int:
     scene = load(args.scene)
-    print(summary(scene))
+    print(printable_lines(summary(scene)))
     return 0
+
+
+def printable_lines(text: str) -> str:
+    """Each line with its control characters escaped (names come from the file)."""
+    return "\n".join(printable(line) for line in text.splitlines())
 
 
 def summary(scene) -> str:

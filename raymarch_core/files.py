@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
@@ -60,7 +61,7 @@ def check_output_file(path: str | Path, suffixes: Iterable[str] = (), inputs: It
     folder = path.parent
     if not folder.is_dir():
         raise OutputError(f"{where}: the folder {printable(str(folder))} does not exist")
-    if not os.access(folder, os.W_OK | os.X_OK):
+    if not writable(folder):
         raise OutputError(f"{where}: the folder {printable(str(folder))} is not writable")
     longest = len(os.fsencode(temporary_name(path).name))
     if longest > _name_max(folder):
@@ -88,13 +89,25 @@ def check_output_dir(path: str | Path, inputs: Iterable[str | Path] = (), option
         existing = existing.parent
     if not existing.is_dir():
         raise OutputError(f"{where}: {printable(str(existing))} is a file, so the folder cannot be made")
-    if not os.access(existing, os.W_OK | os.X_OK):
+    if not writable(existing):
         raise OutputError(f"{where}: {printable(str(existing))} is not writable")
     for source in inputs:
         source = Path(source)
         if _same_file(path, source):
             raise OutputError(f"{where}: this is an input of the command ({printable(str(source))})")
     return path
+
+
+def writable(folder: Path) -> bool:
+    """Whether a file can be made in ``folder``: tried, since permission bits do not tell
+    (root ignores them; a read-only mount does not show in them)."""
+    try:
+        handle, name = tempfile.mkstemp(dir=folder, prefix=".raymarch-probe-")
+    except OSError:
+        return False
+    os.close(handle)
+    os.unlink(name)
+    return True
 
 
 def _same_file(a: Path, b: Path) -> bool:
