@@ -243,7 +243,7 @@ def test_a_worker_failure_is_one_message_and_exit_1(monkeypatch, capsys, tmp_pat
     out = tmp_path / "a.png"
     assert main(["render", MASK, "-o", str(out), "--size", "32x64", "--workers", "2"]) == 1
     err = capsys.readouterr().err
-    assert "internal error" in err and "a bug in a band" not in err.splitlines()[0] or "worker" in err
+    assert ("internal error" in err and "a bug in a band" not in err.splitlines()[0]) or "worker" in err
     assert "Traceback" not in err and not out.exists()
 
 
@@ -292,32 +292,20 @@ def test_sigterm_stops_workers_removes_temporaries_and_exits_143(tmp_path, group
 
 
 def test_an_interrupted_write_leaves_no_partial_file(tmp_path, monkeypatch):
-    """SIGTERM or Ctrl-C during the write itself: the temporary file is removed."""
-    import OpenImageIO as oiio
+    """SIGTERM or Ctrl-C during the write itself (here: just before the rename, when the
+    temporary file is complete): it is removed, and the target never appears."""
+    from raymarch_core import files
 
-    from raymarch_core import image
+    seen = []
 
-    class Interrupted:
-        def __init__(self, real):
-            self.real = real
+    def interrupted_rename(source, target):
+        seen.append(Path(source).exists())
+        raise KeyboardInterrupt
 
-        def open(self, *args):
-            return self.real.open(*args)
-
-        def write_image(self, pixels):
-            self.real.write_image(pixels)
-            raise KeyboardInterrupt
-
-        def close(self):
-            return self.real.close()
-
-    create = oiio.ImageOutput.create
-    monkeypatch.setattr(image, "_oiio", lambda: type("O", (), {
-        "ImageSpec": oiio.ImageSpec, "UINT8": oiio.UINT8, "FLOAT": oiio.FLOAT, "geterror": oiio.geterror,
-        "ImageOutput": type("IO", (), {"create": staticmethod(lambda name: Interrupted(create(name)))})}))
+    monkeypatch.setattr(files.os, "replace", interrupted_rename)
     out = tmp_path / "a.png"
     assert main(["render", MASK, "-o", str(out), "--size", "8x6", "--workers", "1"]) == 130
-    assert os.listdir(tmp_path) == []
+    assert seen == [True] and os.listdir(tmp_path) == []
 
 
 def test_a_full_disk_is_one_message_and_no_file(tmp_path):
