@@ -8,8 +8,8 @@ own ``raymarch_core`` is used.
 """
 
 try:  # the built extension: raymarch_core vendored next to this file
-    from .raymarch_core import camera, compile, mesh, scene, schema
+    from .raymarch_core import camera, compile, mesh, scene, schema, vec
 except ImportError:  # a checkout of the repository
-    from raymarch_core import camera, compile, mesh, scene, schema
+    from raymarch_core import camera, compile, mesh, scene, schema, vec
 
-__all__ = ["camera", "compile", "mesh", "scene", "schema"]
+__all__ = ["camera", "compile", "mesh", "scene", "schema", "vec"]

@@ -8,39 +8,77 @@ What maps to what (Blender is Z-up; the scene is Y-up):
 * **Meshes.** One object per top-level node, built by manifold3d (raymarch_core/mesh.py),
   or, with ``booleans`` = "MANIFOLD" or "EXACT", from one mesh per primitive combined
   by Blender's Boolean modifier with that solver (smooth CSG is always a level set).
-* **Materials.** Principled BSDF: Base Color = color, Specular IOR Level = specular,
-  Roughness = sqrt(2 / (shininess + 2)) (the Beckmann roughness whose highlight
-  matches a Blinn-Phong exponent), Metallic = reflectivity.  Each face takes the
-  material the marcher would show there (the CSG rule, evaluated at its centre).
+  A CSG result that is empty (two disjoint spheres intersected) becomes an empty mesh
+  object (``empty = "KEEP"``, the default) or no object (``"SKIP"``), with a warning
+  naming its key path either way.
+* **Shading.** Every face is smooth-shaded and every edge whose faces meet at more than
+  ``sharp_angle`` degrees (default 30) is marked sharp, in Blender's own ``sharp_edge``
+  attribute (Mesh.set_sharp_from_angle): planar pieces look flat, curved ones smooth, and
+  the user can change either with Blender's own tools (Mark Sharp, Shade Auto Smooth).
+* **Materials.** With the "match the marcher" look (the default, ``look = "MATCH"``) each
+  material is the marcher's shading equation, term by term (see ``match_material`` and
+  docs/BLENDER.md); with ``look = "PRINCIPLED"`` a Principled BSDF instead.  Each face
+  takes the material the marcher would show there (the CSG rule, evaluated at its centre).
+  A material already in the file with the same name and the same values is reused.
 * **Lights.** A directional light is a Sun with strength pi * intensity, so a white
-  Lambertian face square to it renders at ``intensity``, as in the marcher.  A point
-  light falls off in Blender but not in the marcher: its power is
-  4 pi^2 d^2 * intensity watts, d its distance to the camera target, which matches
-  the marcher there.  The marcher's ambient term has no counterpart; the world
-  colour (the scene's background) lights the scene instead.
+  Lambertian face square to it renders at ``intensity``, as in the marcher.  In the match
+  look a point light has no falloff (its node tree takes the Light Falloff node's Constant
+  output), as in the marcher; otherwise its power matches the marcher at the camera target.
 * **Camera.** Position, target and up as the marcher's ray rule gives them; a
   vertical sensor fit with angle_y = fov; the scene's resolution.
 * **Colour.** The view transform is Standard, the look None, exposure 0, so the
   rendered pixel values compare with the marcher's sRGB PNGs.
+
+The file's own settings are changed only as asked: ``set_resolution``, ``set_world``,
+``set_colour_management`` and ``set_camera`` (all True by default) can each be turned off.
+Importing a scene again replaces its previous import (the collection that came from the
+same file) instead of adding a second copy.
 """
 
 from __future__ import annotations
 
 import math
 from array import array
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import bpy
 from mathutils import Matrix, Vector
 
-from ._core import camera, compile, mesh, scene
+from ._core import camera, compile, mesh, scene, schema, vec
 
 Y_UP_TO_Z_UP = Matrix(((1.0, 0.0, 0.0, 0.0), (0.0, 0.0, -1.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)))
 SOLVERS = ("MANIFOLD3D", "MANIFOLD", "EXACT")
+EMPTY_RESULTS = ("KEEP", "SKIP")
+LOOKS = ("MATCH", "PRINCIPLED")
+SOURCE = "raymarch_source"
+"""The custom property on an imported collection: the scene file it came from."""
 
 
 class BuildError(RuntimeError):
-    pass
+    """The scene could not be built; the message names the scene and the key path."""
+
+
+@dataclass
+class Options:
+    booleans: str = "MANIFOLD3D"
+    tolerance: float = mesh.DEFAULT_TOLERANCE
+    empty: str = "KEEP"
+    look: str = "MATCH"
+    sharp_angle: float = 30.0
+    """degrees"""
+    set_resolution: bool = True
+    set_world: bool = True
+    set_colour_management: bool = True
+    set_camera: bool = True
+    warnings: list[str] = field(default_factory=list)
+    """Filled by the import: each warning names the scene and the key path."""
+
+    def check(self) -> None:
+        for name, value, allowed in (("booleans", self.booleans, SOLVERS), ("empty", self.empty, EMPTY_RESULTS),
+                                     ("look", self.look, LOOKS)):
+            if value not in allowed:
+                raise BuildError(f"{name} must be one of {', '.join(allowed)}, got {value!r}")
 
 
 def to_blender(v) -> Vector:
@@ -48,40 +86,129 @@ def to_blender(v) -> Vector:
 
 
 def import_scene(path: str | Path, bl_scene=None, booleans: str = "MANIFOLD3D",
-                 tolerance: float = mesh.DEFAULT_TOLERANCE):
+                 tolerance: float = mesh.DEFAULT_TOLERANCE, options: Options | None = None):
     """Load, validate and build a scene file into ``bl_scene`` (default: the current one).
-    Returns the new collection.  On any error nothing built is left behind."""
+    Returns the new collection.  On any error nothing built is left behind and the file's
+    settings are as they were; the error is a SceneError, MeshError or BuildError whose
+    message names the scene and the key path."""
     import manifold3d
 
-    if booleans not in SOLVERS:
-        raise BuildError(f"booleans must be one of {', '.join(SOLVERS)}, got {booleans!r}")
+    options = options or Options(booleans=booleans, tolerance=tolerance)
+    options.check()
     bl_scene = bl_scene or bpy.context.scene
+    source = str(Path(path).resolve())
     sc = scene.load_scene(path)
-    ctx = mesh.context_for(sc, manifold3d, tolerance)
-    solids = mesh.build_scene(sc, manifold3d, tolerance) if booleans == "MANIFOLD3D" else None
+    before = Settings.capture(bl_scene)
     made = Made()
     try:
-        collection = made.add(bpy.data.collections.new(f"raymarch {Path(path).stem}"))
-        bl_scene.collection.children.link(collection)
-        materials = [made.add(material(m)) for m in sc.materials]
-        for k, node in enumerate(sc.objects):
-            name = f"{k}_{node.type_name}"
+        collection = build_into(sc, source, bl_scene, options, made, manifold3d)
+        replace_previous(source, collection, bl_scene)
+    except (schema.SceneError, mesh.MeshError, BuildError):
+        made.remove_all()
+        before.restore(bl_scene)
+        raise
+    except Exception as err:  # a bug or a Blender refusal: one message naming the scene, nothing left
+        made.remove_all()
+        before.restore(bl_scene)
+        raise BuildError(f"{sc.source}: the build failed: {type(err).__name__}: {err}") from err
+    return collection
+
+
+def build_into(sc, source: str, bl_scene, options: Options, made: Made, manifold3d):
+    ctx = mesh.context_for(sc, manifold3d, options.tolerance)
+    solids = mesh.build_scene(sc, manifold3d, options.tolerance) if options.booleans == "MANIFOLD3D" else None
+    collection = made.add(bpy.data.collections.new(f"raymarch {Path(source).stem}"))
+    collection[SOURCE] = source
+    bl_scene.collection.children.link(collection)
+    materials = [find_or_make_material(m, sc, options, made) for m in sc.materials]
+    for k, node in enumerate(sc.objects):
+        name, where = f"{k}_{node.type_name}", f"{sc.source}: objects[{k}]"
+        try:
             if solids is not None:
                 obj = object_from_manifold(name, solids[k], collection, made)
             else:
-                obj = boolean_modifier_build(node, [], name, ctx, collection, made, booleans)
-            assign_materials(obj, node, sc, materials)
-            obj.matrix_world = Y_UP_TO_Z_UP
-        cam = add_camera(sc, collection, made)
+                obj = boolean_modifier_build(node, [], name, ctx, collection, made, options.booleans)
+        except (mesh.MeshError, BuildError):
+            raise
+        except Exception as err:
+            raise BuildError(f"{where} ({node.type_name}): {type(err).__name__}: {err}") from err
+        if not obj.data.polygons:
+            what = "an empty mesh object" if options.empty == "KEEP" else "no object"
+            options.warnings.append(f"{where}: this {node.type_name} is empty (nothing is inside it); "
+                                    f"imported as {what}")
+            if options.empty == "SKIP":
+                made.discard(obj)
+                continue
+        assign_materials(obj, node, sc, materials)
+        shade(obj.data, options.sharp_angle)
+        obj.matrix_world = Y_UP_TO_Z_UP
+    cam = add_camera(sc, collection, made)
+    if options.set_camera:
         bl_scene.camera = cam
-        for k, light in enumerate(sc.lights):
-            add_light(k, light, sc, collection, made)
-        set_world(sc, bl_scene, made)
-        set_render(sc, bl_scene)
-    except Exception:
-        made.remove_all()
-        raise
+    for k, light in enumerate(sc.lights):
+        add_light(k, light, sc, collection, made, options.look == "MATCH")
+    if options.set_world:
+        set_world(sc, bl_scene, made, options.look == "MATCH")
+    set_render(sc, bl_scene, options)
     return collection
+
+
+def replace_previous(source: str, collection, bl_scene) -> None:
+    """Remove the collections an earlier import of the same file made; the new one takes
+    their name.  Materials stay (the new import reuses them)."""
+    old = [c for c in bpy.data.collections if c is not collection and c.get(SOURCE) == source]
+    name = collection.name
+    for previous in old:
+        name = previous.name
+        for obj in list(previous.objects):
+            data = obj.data
+            bpy.data.objects.remove(obj)
+            if data is not None and data.users == 0:
+                for store in (bpy.data.meshes, bpy.data.lights, bpy.data.cameras):
+                    if data.name in store and store[data.name] == data:
+                        store.remove(data)
+                        break
+        bpy.data.collections.remove(previous)
+    collection.name = name
+
+
+@dataclass
+class Settings:
+    """What an import may change in the file, to put back if it fails."""
+
+    camera: object
+    world: object
+    resolution: tuple
+    view: tuple
+    engine_settings: dict
+
+    @staticmethod
+    def capture(bl_scene) -> Settings:
+        r, v, c = bl_scene.render, bl_scene.view_settings, bl_scene.cycles
+        cycles = {k: getattr(c, k) for k in CYCLES_KEYS}
+        return Settings(bl_scene.camera, bl_scene.world, (r.resolution_x, r.resolution_y, r.resolution_percentage),
+                        (v.view_transform, v.look, v.exposure, v.gamma, bl_scene.display_settings.display_device),
+                        cycles)
+
+    def restore(self, bl_scene) -> None:
+        r, v, c = bl_scene.render, bl_scene.view_settings, bl_scene.cycles
+        try:
+            bl_scene.camera = self.camera
+        except ReferenceError:
+            bl_scene.camera = None
+        try:
+            bl_scene.world = self.world
+        except ReferenceError:
+            bl_scene.world = None
+        r.resolution_x, r.resolution_y, r.resolution_percentage = self.resolution
+        v.view_transform, v.look, v.exposure, v.gamma, bl_scene.display_settings.display_device = self.view
+        for k, value in self.engine_settings.items():
+            setattr(c, k, value)
+
+
+CYCLES_KEYS = ("max_bounces", "diffuse_bounces", "glossy_bounces", "transmission_bounces", "volume_bounces",
+               "transparent_max_bounces", "filter_width", "light_sampling_threshold", "caustics_reflective",
+               "caustics_refractive")
 
 
 class Made:
@@ -93,6 +220,13 @@ class Made:
     def add(self, block):
         self.blocks.append(block)
         return block
+
+    def discard(self, obj) -> None:
+        """Remove an object and its mesh now (an empty result the user chose to skip)."""
+        data = obj.data
+        self.blocks = [b for b in self.blocks if b is not obj and b is not data]
+        bpy.data.objects.remove(obj)
+        bpy.data.meshes.remove(data)
 
     def remove_all(self) -> None:
         stores = [(bpy.types.Object, bpy.data.objects), (bpy.types.Mesh, bpy.data.meshes),
@@ -108,15 +242,24 @@ class Made:
 
 
 def object_from_manifold(name: str, solid, collection, made: Made):
-    """A Blender mesh object from a manifold, through flat buffers (no numpy here)."""
+    """A Blender mesh object from a manifold, through flat buffers (no numpy here).  An empty
+    manifold gives an object with an empty mesh (a zero-size buffer cannot be cast)."""
     data = solid.to_mesh()
+    me = made.add(bpy.data.meshes.new(name))
+    if solid.num_vert() > 0 and solid.num_tri() > 0:
+        fill_mesh(me, data)
+    obj = made.add(bpy.data.objects.new(name, me))
+    collection.objects.link(obj)
+    return obj
+
+
+def fill_mesh(me, data) -> None:
     verts = memoryview(data.vert_properties).cast("B").cast("f")
     tris = memoryview(data.tri_verts).cast("B").cast("I")
     width = data.vert_properties.shape[1] if hasattr(data.vert_properties, "shape") else 3
     if width != 3:
         verts = array("f", (verts[k] for k in range(len(verts)) if k % width < 3))
     n_verts, n_tris = len(verts) // 3, len(tris) // 3
-    me = made.add(bpy.data.meshes.new(name))
     me.vertices.add(n_verts)
     me.vertices.foreach_set("co", verts)
     me.loops.add(3 * n_tris)
@@ -126,10 +269,15 @@ def object_from_manifold(name: str, solid, collection, made: Made):
     me.polygons.foreach_set("loop_total", array("i", [3]) * n_tris)
     me.update()
     if me.validate():
-        raise BuildError(f"{name}: manifold3d gave a mesh Blender had to repair")
-    obj = made.add(bpy.data.objects.new(name, me))
-    collection.objects.link(obj)
-    return obj
+        raise BuildError(f"{me.name}: manifold3d gave a mesh Blender had to repair")
+
+
+def shade(me, sharp_angle: float) -> None:
+    """Smooth faces, with edges sharper than ``sharp_angle`` degrees marked sharp."""
+    if not me.polygons:
+        return
+    me.shade_smooth()
+    me.set_sharp_from_angle(angle=math.radians(sharp_angle))
 
 
 def boolean_modifier_build(node, chain: list, name: str, ctx, collection, made: Made, solver: str):
@@ -177,17 +325,173 @@ def triangulate(me) -> None:
     bm.free()
 
 
-def material(m):
-    mat = bpy.data.materials.new(m.name)
+def find_or_make_material(m, sc, options: Options, made: Made):
+    """The material for ``m`` under this look; one already in the file with the same name
+    and the same values (an earlier import) is reused."""
+    key = repr((m, options.look, sc.render.shading if options.look == "MATCH" else "",
+                sc.camera if sc.render.shading == "depth" else None))
+    for existing in bpy.data.materials:
+        if existing.get("raymarch_key") == key and (existing.name == m.name or
+                                                     existing.name.rsplit(".", 1)[0] == m.name):
+            return existing
+    mat = made.add(bpy.data.materials.new(m.name))
+    mat["raymarch_key"] = key
     if mat.node_tree is None:  # Blender before 5.0
         mat.use_nodes = True
+    if options.look == "MATCH":
+        match_material(mat, m, sc)
+    else:
+        principled_material(mat, m)
+    mat.diffuse_color = (*m.color, 1.0)  # what Workbench and the viewport show
+    return mat
+
+
+def principled_material(mat, m) -> None:
+    """Principled BSDF: Base Color = color, Specular IOR Level = specular, Roughness =
+    sqrt(2 / (shininess + 2)), Metallic = reflectivity.  Shapes match; the look does not."""
     bsdf = next(n for n in mat.node_tree.nodes if n.type == "BSDF_PRINCIPLED")
     bsdf.inputs["Base Color"].default_value = (*m.color, 1.0)
     bsdf.inputs["Metallic"].default_value = m.reflectivity
     bsdf.inputs["Roughness"].default_value = math.sqrt(2.0 / (m.shininess + 2.0))
     bsdf.inputs["Specular IOR Level"].default_value = min(m.specular, 1.0)
-    mat.diffuse_color = (*m.color, 1.0)  # what Workbench shows
-    return mat
+
+
+def blinn_phong_as_beckmann(shininess: float, cos_view: float = 1.0) -> tuple[float, float]:
+    """(Roughness, weight) of a Beckmann Glossy BSDF that reproduces max(n.h, 0)^s: Beckmann's
+    D is exp(-tan^2 / alpha^2), the Gaussian Blinn-Phong's lobe tends to, when
+    alpha^2 = 2 / (s + 2); Cycles' Roughness is sqrt(alpha).  At its peak the lobe under a
+    Sun of strength pi I gives I / (4 alpha^2 cos_view), so the weight 4 alpha^2 cos_view
+    makes it I, the marcher's value (cos_view: n.v where the highlight is)."""
+    alpha2 = min(1.0, 2.0 / (shininess + 2.0))
+    return alpha2 ** 0.25, 4.0 * alpha2 * cos_view
+
+
+def highlight_cos_view(sc) -> float:
+    """n.v at the highlight of the first light, seen from the camera target: h.v."""
+    if not sc.lights:
+        return 1.0
+    light = sc.lights[0]
+    v = vec.unit(tuple(p - t for p, t in zip(sc.camera.position, sc.camera.target, strict=True)))
+    if light.type == "directional":
+        l = tuple(-c for c in light.direction)
+    else:
+        l = vec.unit(tuple(p - t for p, t in zip(light.position, sc.camera.target, strict=True)))
+    half = tuple(a + b for a, b in zip(l, v, strict=True))
+    if max(abs(c) for c in half) == 0.0:
+        return 1.0
+    h = vec.unit(half)
+    return max(0.05, sum(a * b for a, b in zip(h, v, strict=True)))
+
+
+def match_material(mat, m, sc) -> None:
+    """The marcher's shading, term by term (light.py, reflect.py):
+
+    lit:   Emission(ambient * albedo)                    the ambient term, never occluded
+         + Diffuse BSDF(diffuse * albedo)                Lambert, n.l, shadowed by Cycles
+         + Glossy BSDF(Beckmann, weight, roughness)      the Blinn-Phong highlight
+         mixed with a sharp Glossy BSDF by reflectivity  the mirror, (1 - rho) local + rho mirror
+    flat, mask, normals, depth: an Emission of the marcher's debug colour."""
+    tree = mat.node_tree
+    nodes, links = tree.nodes, tree.links
+    nodes.clear()
+    out = nodes.new("ShaderNodeOutputMaterial")
+    shading = sc.render.shading
+    if shading != "lit":
+        emit = nodes.new("ShaderNodeEmission")
+        emit.inputs["Strength"].default_value = 1.0
+        links.new(emit.outputs["Emission"], out.inputs["Surface"])
+        debug_colour(tree, emit.inputs["Color"], m, sc)
+        return
+    ambient = nodes.new("ShaderNodeEmission")
+    ambient.inputs["Color"].default_value = (*(m.ambient * c for c in m.color), 1.0)
+    seen_by(tree, ambient.inputs["Strength"], mirrors=sc.render.max_bounces > 0)
+    if hasattr(mat, "cycles"):
+        mat.cycles.emission_sampling = "NONE"  # the ambient term lights nothing else
+    diffuse = nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (*(m.diffuse * c for c in m.color), 1.0)
+    diffuse.inputs["Roughness"].default_value = 0.0
+    local = nodes.new("ShaderNodeAddShader")
+    links.new(ambient.outputs[0], local.inputs[0])
+    links.new(diffuse.outputs[0], local.inputs[1])
+    if m.specular > 0.0:
+        roughness, weight = blinn_phong_as_beckmann(m.shininess, highlight_cos_view(sc))
+        gloss = nodes.new("ShaderNodeBsdfGlossy")
+        gloss.distribution = "BECKMANN"
+        gloss.inputs["Roughness"].default_value = roughness
+        gloss.inputs["Color"].default_value = (*(m.specular * weight,) * 3, 1.0)
+        both = nodes.new("ShaderNodeAddShader")
+        links.new(local.outputs[0], both.inputs[0])
+        links.new(gloss.outputs[0], both.inputs[1])
+        local = both
+    if m.reflectivity > 0.0 and sc.render.max_bounces > 0:
+        mirror = nodes.new("ShaderNodeBsdfGlossy")
+        mirror.distribution = "SHARP" if "SHARP" in _enum_items(mirror, "distribution") else "GGX"
+        mirror.inputs["Roughness"].default_value = 0.0
+        mirror.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+        mix = nodes.new("ShaderNodeMixShader")
+        mix.inputs["Fac"].default_value = m.reflectivity
+        links.new(local.outputs[0], mix.inputs[1])
+        links.new(mirror.outputs[0], mix.inputs[2])
+        local = mix
+    links.new(local.outputs[0], out.inputs["Surface"])
+
+
+def seen_by(tree, socket, mirrors: bool) -> None:
+    """1 for camera rays (and mirror rays when the scene has mirrors), 0 for every other ray:
+    the marcher's ambient term and background colour what is seen, and light nothing."""
+    path = tree.nodes.new("ShaderNodeLightPath")
+    if not mirrors:
+        tree.links.new(path.outputs["Is Camera Ray"], socket)
+        return
+    seen = tree.nodes.new("ShaderNodeMath")
+    seen.operation = "MAXIMUM"
+    tree.links.new(path.outputs["Is Camera Ray"], seen.inputs[0])
+    tree.links.new(path.outputs["Is Glossy Ray"], seen.inputs[1])
+    tree.links.new(seen.outputs[0], socket)
+
+
+def _enum_items(node, prop: str) -> set[str]:
+    return {item.identifier for item in node.bl_rna.properties[prop].enum_items}
+
+
+def debug_colour(tree, socket, m, sc) -> None:
+    """The marcher's debug shadings as node maths: flat = albedo, mask = white,
+    normals = (n + 1) / 2 in the scene's Y-up frame, depth = focus / (focus + t).
+    steps has no counterpart (Blender does not march): it shows as the mask."""
+    nodes, links = tree.nodes, tree.links
+    shading = sc.render.shading
+    if shading == "flat":
+        socket.default_value = (*m.color, 1.0)
+        return
+    if shading in ("mask", "steps"):
+        socket.default_value = (1.0, 1.0, 1.0, 1.0)
+        return
+    if shading == "normals":
+        geometry = nodes.new("ShaderNodeNewGeometry")
+        split = nodes.new("ShaderNodeSeparateXYZ")
+        links.new(geometry.outputs["Normal"], split.inputs[0])
+        join = nodes.new("ShaderNodeCombineXYZ")
+        # scene (x, y, z) = Blender (x, z, -y); then (n + 1) / 2
+        for axis, (source, sign) in zip("XYZ", (("X", 1.0), ("Z", 1.0), ("Y", -1.0)), strict=True):
+            half = nodes.new("ShaderNodeMath")
+            half.operation = "MULTIPLY_ADD"
+            links.new(split.outputs[source], half.inputs[0])
+            half.inputs[1].default_value = 0.5 * sign
+            half.inputs[2].default_value = 0.5
+            links.new(half.outputs[0], join.inputs[axis])
+        links.new(join.outputs[0], socket)
+        return
+    focus = math.dist(sc.camera.target, sc.camera.position)
+    camera_data = nodes.new("ShaderNodeCameraData")
+    plus = nodes.new("ShaderNodeMath")
+    plus.operation = "ADD"
+    links.new(camera_data.outputs["View Distance"], plus.inputs[0])
+    plus.inputs[1].default_value = focus
+    ratio = nodes.new("ShaderNodeMath")
+    ratio.operation = "DIVIDE"
+    ratio.inputs[0].default_value = focus
+    links.new(plus.outputs[0], ratio.inputs[1])
+    links.new(ratio.outputs[0], socket)
 
 
 def assign_materials(obj, node, sc, materials) -> None:
@@ -226,43 +530,88 @@ def add_camera(sc, collection, made: Made):
     return obj
 
 
-def add_light(k: int, light, sc, collection, made: Made):
+def add_light(k: int, light, sc, collection, made: Made, match: bool = True):
+    """A Sun (strength pi * intensity) or a point light.  Soft shadows: the marcher's
+    penumbra min(k d / t) opens over an angle of about 1/k radians, so the Sun's angle is
+    1/k, and a point light's radius subtends 1/k at the camera target."""
+    soft = sc.render.shadows == "soft"
+    k_angle = 1.0 / sc.render.soft_shadow_k if soft else 0.0
     if light.type == "directional":
         data = made.add(bpy.data.lights.new(f"light {k}", "SUN"))
         data.energy = math.pi * light.intensity
-        data.angle = 0.0
-        rotation = to_blender(light.direction).to_track_quat("-Z", "Y").to_matrix().to_4x4()
-        placement = rotation
+        data.angle = min(k_angle, math.pi)
+        placement = to_blender(light.direction).to_track_quat("-Z", "Y").to_matrix().to_4x4()
     else:
         data = made.add(bpy.data.lights.new(f"light {k}", "POINT"))
-        d = math.dist(light.position, sc.camera.target)
-        data.energy = 4.0 * math.pi**2 * max(d, 1e-3) ** 2 * light.intensity
-        data.shadow_soft_size = 0.0
+        d = max(math.dist(light.position, sc.camera.target), 1e-3)
+        data.shadow_soft_size = 0.5 * d * k_angle
+        if match:  # no falloff, as in the marcher: E = P / (4 pi) with the Constant output
+            data.energy = 4.0 * math.pi**2 * light.intensity
+            no_falloff(data)
+        else:  # the marcher's value at the camera target, falling off elsewhere
+            data.energy = 4.0 * math.pi**2 * d**2 * light.intensity
         placement = Matrix.Translation(to_blender(light.position))
     data.color = light.color
+    if sc.render.shadows == "none" and hasattr(data, "use_shadow"):
+        data.use_shadow = False
     obj = made.add(bpy.data.objects.new(f"light {k}", data))
     collection.objects.link(obj)
     obj.matrix_world = placement
     return obj
 
 
-def set_world(sc, bl_scene, made: Made) -> None:
-    world = bl_scene.world or made.add(bpy.data.worlds.new("raymarch world"))
-    if world.node_tree is None:
+def no_falloff(data) -> None:
+    if data.node_tree is None:
+        data.use_nodes = True
+    nodes, links = data.node_tree.nodes, data.node_tree.links
+    emission = next(n for n in nodes if n.type == "EMISSION")
+    falloff = nodes.new("ShaderNodeLightFalloff")
+    falloff.inputs["Strength"].default_value = 1.0
+    links.new(falloff.outputs["Constant"], emission.inputs["Strength"])
+
+
+def set_world(sc, bl_scene, made: Made, match: bool = True) -> None:
+    """The background colour.  In the match look only camera rays and mirror rays see it,
+    as in the marcher (a world lighting diffuse surfaces would be a light it does not have)."""
+    world = made.add(bpy.data.worlds.new("raymarch world"))
+    if world.node_tree is None:  # Blender before 5.0
         world.use_nodes = True
-    background = next(n for n in world.node_tree.nodes if n.type == "BACKGROUND")
+    nodes, links = world.node_tree.nodes, world.node_tree.links
+    background = next(n for n in nodes if n.type == "BACKGROUND")
     background.inputs["Color"].default_value = (*sc.render.background, 1.0)
     background.inputs["Strength"].default_value = 1.0
+    if match:
+        mirrors = sc.render.max_bounces > 0 and any(m.reflectivity > 0.0 for m in sc.materials)
+        seen_by(world.node_tree, background.inputs["Strength"], mirrors)
+    if match and hasattr(world, "cycles"):
+        world.cycles.sampling_method = "NONE"  # not a light: every light sample goes to the scene's lights
     world.color = sc.render.background
     bl_scene.world = world
 
 
-def set_render(sc, bl_scene) -> None:
-    r = bl_scene.render
-    r.resolution_x, r.resolution_y, r.resolution_percentage = sc.render.width, sc.render.height, 100
-    view = bl_scene.view_settings
-    view.view_transform = "Standard"
-    view.look = "None"
-    view.exposure = 0.0
-    view.gamma = 1.0
-    bl_scene.display_settings.display_device = "sRGB"
+def set_render(sc, bl_scene, options: Options) -> None:
+    if options.set_resolution:
+        r = bl_scene.render
+        r.resolution_x, r.resolution_y, r.resolution_percentage = sc.render.width, sc.render.height, 100
+    if options.set_colour_management:
+        view = bl_scene.view_settings
+        view.view_transform = "Standard"
+        view.look = "None"
+        view.exposure = 0.0
+        view.gamma = 1.0
+        bl_scene.display_settings.display_device = "sRGB"
+    if options.look == "MATCH":
+        match_cycles(sc, bl_scene)
+
+
+def match_cycles(sc, bl_scene) -> None:
+    """Light paths as the marcher's: no indirect diffuse light, mirror bounces up to
+    max_bounces, and a pixel filter so narrow that each pixel is sampled at its centre."""
+    c = bl_scene.cycles
+    c.max_bounces = sc.render.max_bounces
+    c.diffuse_bounces = 0
+    c.glossy_bounces = sc.render.max_bounces
+    c.transmission_bounces = c.volume_bounces = c.transparent_max_bounces = 0
+    c.caustics_reflective = c.caustics_refractive = True
+    c.filter_width = 0.01
+    c.light_sampling_threshold = 0.0

@@ -2,11 +2,13 @@
 
     python -m blender_addon.headless SCENE -o OUT.blend [--render OUT.png]
         [--engine CYCLES|WORKBENCH] [--booleans MANIFOLD3D|MANIFOLD|EXACT]
+        [--look MATCH|PRINCIPLED] [--empty KEEP|SKIP]
         [--size WxH] [--samples N] [--tolerance T]
 
 Runs in the Blender environment (.venv-blender: bpy from PyPI, which pins numpy
 1.26, apart from the main one).  Files are written to a temporary name and renamed.
-Exit codes: 0 done, 2 bad input (nothing written).
+Exit codes: 0 done, 1 a failure that is not the input's (one message, no traceback),
+2 bad input (nothing written), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -27,16 +29,41 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--render", help="also render the camera's view to this PNG")
     parser.add_argument("--engine", choices=sorted(ENGINES), default="CYCLES")
     parser.add_argument("--booleans", choices=("MANIFOLD3D", "MANIFOLD", "EXACT"), default="MANIFOLD3D")
+    parser.add_argument("--look", choices=("MATCH", "PRINCIPLED"), default="MATCH",
+                        help="MATCH: the marcher's shading term by term (default); PRINCIPLED: Principled BSDFs")
+    parser.add_argument("--empty", choices=("KEEP", "SKIP"), default="KEEP",
+                        help="an empty CSG result: an empty mesh object (default) or none")
     parser.add_argument("--size", help="WxH, overriding the scene's resolution")
-    parser.add_argument("--samples", type=int, default=32, help="Cycles samples per pixel (default 32)")
+    parser.add_argument("--samples", type=int, default=None,
+                        help="Cycles samples per pixel (default 4, or 64 with soft shadows)")
     parser.add_argument("--tolerance", type=float, default=None, help="tessellation tolerance")
     args = parser.parse_args(argv)
 
     for target, suffix in ((args.output, ".blend"), (args.render, ".png")):
         if target and (Path(target).suffix.lower() != suffix or not Path(target).parent.is_dir()):
-            print(f"raymarch blender: error: {target}: expected a {suffix} file in an existing folder",
-                  file=sys.stderr)
-            return 2
+            return error(f"{target}: expected a {suffix} file in an existing folder")
+    size = None
+    if args.size:
+        w, _, h = args.size.lower().partition("x")
+        if not (w.isdigit() and h.isdigit() and int(w) > 0 and int(h) > 0):
+            return error(f"--size {args.size}: expected WIDTHxHEIGHT")
+        size = int(w), int(h)
+    try:
+        return build_and_render(args, size)
+    except KeyboardInterrupt:
+        print("raymarch blender: interrupted; nothing was written", file=sys.stderr)
+        return 130
+    except Exception as err:  # one message, never a traceback
+        print(f"raymarch blender: internal error: {type(err).__name__}: {err}", file=sys.stderr)
+        return 1
+
+
+def error(message: str) -> int:
+    print(f"raymarch blender: error: {message}", file=sys.stderr)
+    return 2
+
+
+def build_and_render(args, size) -> int:
     import bpy
 
     from blender_addon import build
@@ -44,21 +71,25 @@ def main(argv: list[str] | None = None) -> int:
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     start = time.perf_counter()
+    options = build.Options(booleans=args.booleans, tolerance=args.tolerance or mesh.DEFAULT_TOLERANCE,
+                            empty=args.empty, look=args.look)
     try:
-        build.import_scene(args.scene, bpy.context.scene, args.booleans,
-                           args.tolerance or mesh.DEFAULT_TOLERANCE)
+        build.import_scene(args.scene, bpy.context.scene, options=options)
     except (schema.SceneError, mesh.MeshError, build.BuildError) as err:
-        print(f"raymarch blender: error: {err}", file=sys.stderr)
-        return 2
+        return error(str(err))
+    for warning in options.warnings:
+        print(f"raymarch blender: warning: {warning}", file=sys.stderr)
     built = time.perf_counter() - start
     bl_scene = bpy.context.scene
-    if args.size:
-        w, _, h = args.size.lower().partition("x")
-        bl_scene.render.resolution_x, bl_scene.render.resolution_y = int(w), int(h)
+    if size:
+        bl_scene.render.resolution_x, bl_scene.render.resolution_y = size
     bl_scene.render.engine = ENGINES[args.engine]
     if args.engine == "CYCLES":
         bl_scene.cycles.device = "CPU"
-        bl_scene.cycles.samples = args.samples
+        soft = any(light.type == "LIGHT" and (getattr(light.data, "angle", 0.0) > 0.0
+                                              or getattr(light.data, "shadow_soft_size", 0.0) > 0.0)
+                   for light in bl_scene.objects)
+        bl_scene.cycles.samples = args.samples or (64 if soft else 4)
         bl_scene.cycles.use_denoising = False
     else:
         bl_scene.display.shading.light = "FLAT"
@@ -68,6 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.render:
         bl_scene.render.image_settings.file_format = "PNG"
         bl_scene.render.image_settings.color_mode = "RGB"
+        bl_scene.render.image_settings.color_depth = "8"
 
         def render_to(tmp: str) -> None:
             bl_scene.render.filepath = tmp

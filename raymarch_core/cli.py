@@ -160,8 +160,15 @@ def build_parser() -> argparse.ArgumentParser:
     blender.add_argument("--engine", choices=("CYCLES", "WORKBENCH"), default="CYCLES")
     blender.add_argument("--booleans", choices=("MANIFOLD3D", "MANIFOLD", "EXACT"), default="MANIFOLD3D",
                          help="CSG with manifold3d (default) or Blender's Boolean modifier with this solver")
+    blender.add_argument("--look", choices=("MATCH", "PRINCIPLED"), default="MATCH",
+                         help="MATCH: the marcher's shading term by term, for comparison (default); PRINCIPLED: "
+                              "Principled BSDF materials")
+    blender.add_argument("--empty", choices=("KEEP", "SKIP"), default="KEEP",
+                         help="a CSG result with nothing inside: an empty mesh object (default) or none; a "
+                              "warning names it either way")
     blender.add_argument("--size", metavar="WxH", help="render size, overriding the scene's")
-    blender.add_argument("--samples", type=int, default=32, help="Cycles samples (default 32)")
+    blender.add_argument("--samples", type=int, default=None,
+                         help="Cycles samples (default 4, or 64 with soft shadows)")
     blender.set_defaults(run=run_blender)
 
     lesson = sub.add_parser("lesson", help="render a lesson's scenes with both engines, or grade its exercise",
@@ -348,8 +355,11 @@ def call_blender(arguments: list[str]) -> int:
     import subprocess
 
     env = dict(os.environ, PYTHONPATH=str(project_root()))
-    return subprocess.call([str(blender_python()), "-m", "blender_addon.headless", *arguments],
+    code = subprocess.call([str(blender_python()), "-m", "blender_addon.headless", *arguments],
                            cwd=project_root(), env=env)
+    if code < 0:  # killed by a signal
+        return INTERRUPTED if code == -signal.SIGINT else FAILED
+    return code
 
 
 def run_blender(args: argparse.Namespace) -> int:
@@ -360,7 +370,11 @@ def run_blender(args: argparse.Namespace) -> int:
     if args.render:
         check_output_file(args.render, (".png",), (args.scene, args.output), option="--render")
     arguments = [str(Path(args.scene).resolve()), "-o", str(Path(args.output).resolve()), "--engine", args.engine,
-                 "--booleans", args.booleans, "--samples", str(args.samples)]
+                 "--booleans", args.booleans, "--look", args.look, "--empty", args.empty]
+    if args.samples is not None:
+        if args.samples < 1:
+            raise UsageError(f"--samples {args.samples}: expected at least 1")
+        arguments += ["--samples", str(args.samples)]
     if args.render:
         arguments += ["--render", str(Path(args.render).resolve())]
     if args.size:
@@ -398,7 +412,12 @@ def run_compare_mesh(args: argparse.Namespace, scene, folder: Path) -> int:
                                  f"{scene.render.width}x{scene.render.height}"])
         if code:
             return code
-        panels.append(read_image(png)[0][..., :3].astype(np.uint8))
+        blender_pixels = read_image(png)[0][..., :3].astype(np.uint8)
+        panels.append(blender_pixels)
+        from .lookcheck import compare_look
+
+        look = compare_look(scene, reference, panels[0], blender_pixels)
+        print(look.report())
     band = np.zeros(disagreement.shape, dtype=bool)
     panels.append(heatmap(disagreement, band, 4.0 * scene.render.epsilon + 0.01))
     write_pixels(np.concatenate(panels, axis=1), folder / "side_by_side.png", ("R", "G", "B"))

@@ -12,7 +12,7 @@ it hundreds of times per pixel, and Python tuples would cost more than the maths
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import sqrt
+from math import asin, atan2, degrees, sqrt
 from typing import ClassVar
 
 from .nodes import SDF, Node, register
@@ -136,10 +136,21 @@ real sd_plane(vec3r p, vec3r n, real d) {
         return f"sd_plane({p}, {lit.vec(self.normal)}, {lit.num(self.offset)})"
 
     def mesh(self, ctx, children=()):
-        """The half-space p . n + d <= 0, clipped to a large cube around the view."""
-        half = ctx.plane_half_size
-        cube = ctx.m3d.Manifold.cube((2.0 * half,) * 3, True).translate(ctx.plane_centre)
-        return cube.trim_by_plane(tuple(-v for v in self.normal), self.offset)
+        """The half-space p . n + d <= 0, clipped to what the marcher can reach: its top face is
+        the disk of the plane within max_distance R of the camera (radius sqrt(R^2 - h^2), h the
+        camera's height above the plane), so the horizon falls where the marcher's does."""
+        reach, eye, n = ctx.plane_half_size, ctx.plane_centre, self.normal
+        h = eye[0] * n[0] + eye[1] * n[1] + eye[2] * n[2] + self.offset
+        if abs(h) >= reach:  # out of reach: any piece of the plane will do
+            cube = ctx.m3d.Manifold.cube((2.0 * reach,) * 3, True).translate(eye)
+            return cube.trim_by_plane(tuple(-v for v in n), self.offset)
+        rho = sqrt(reach * reach - h * h)
+        foot = tuple(eye[k] - h * n[k] for k in range(3))
+        tilt_x = -degrees(asin(max(-1.0, min(1.0, n[1]))))
+        tilt_y = degrees(atan2(n[0], n[2]))
+        disk = ctx.m3d.Manifold.cylinder(2.0 * reach, rho, rho, ctx.segments(rho), True)
+        disk = disk.rotate((tilt_x, tilt_y, 0.0)).translate(foot)  # its axis along n, through the foot
+        return disk.trim_by_plane(tuple(-v for v in n), self.offset)
 
 
 @register

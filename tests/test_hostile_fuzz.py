@@ -83,8 +83,8 @@ def mutate_dict(data: dict, rng: random.Random) -> dict:
         for key in path[:-1]:
             parent = parent[key]
         action = rng.random()
-        if action < 0.6:
-            parent[path[-1]] = rng.choice(HOSTILE_NUMBERS if rng.random() < 0.7 else HOSTILE_VALUES)
+        if action < 0.6:  # copied: a shared list appended to itself would make a cycle no TOML can
+            parent[path[-1]] = copy.deepcopy(rng.choice(HOSTILE_NUMBERS if rng.random() < 0.7 else HOSTILE_VALUES))
         elif action < 0.75:
             del parent[path[-1]]
         elif isinstance(parent, dict):
