@@ -9,6 +9,8 @@ STAMP  := $(VENV)/.installed-$(shell echo $(EXTRAS) | tr , -)
 # bpy from PyPI pins numpy 1.26 while OpenImageIO wants numpy 2: Blender gets its own environment.
 BLENDER_VENV  := .venv-blender
 BLENDER_STAMP := $(BLENDER_VENV)/.installed
+# make extension PLATFORMS=linux-x64,windows-x64,macos-arm64,macos-x64: one zip with every wheel
+PLATFORMS ?= linux-x64
 
 .PHONY: demo test lint bench blender-env extension clean
 
@@ -30,8 +32,8 @@ $(BLENDER_STAMP): pyproject.toml
 	$(BLENDER_VENV)/bin/python -m pip install --quiet -e ".[blender]" pytest pytest-xdist
 	@touch $@
 
-extension: $(STAMP)
-	$(BIN)/python tools/build_extension.py
+extension: $(STAMP) $(BLENDER_STAMP)
+	$(BIN)/python tools/build_extension.py --platforms $(PLATFORMS)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/reference_speed.py

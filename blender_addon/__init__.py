@@ -69,8 +69,7 @@ class IMPORT_SCENE_OT_raymarch(bpy.types.Operator, ImportHelper):  # noqa: N801 
         return [self.filepath]
 
     def execute(self, context):
-        imported = 0
-        for path in self.paths():
+        for imported, path in enumerate(self.paths()):
             options = build.Options(
                 booleans=self.booleans, tolerance=self.tolerance, empty=self.empty, look=self.look,
                 sharp_angle=self.sharp_angle * 180.0 / 3.141592653589793, set_resolution=self.set_resolution,
@@ -83,7 +82,6 @@ class IMPORT_SCENE_OT_raymarch(bpy.types.Operator, ImportHelper):  # noqa: N801 
                 return {"CANCELLED"} if not imported else {"FINISHED"}
             for warning in options.warnings:
                 self.report({"WARNING"}, warning)
-            imported += 1
         return {"FINISHED"}
 
 

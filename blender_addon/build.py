@@ -576,7 +576,7 @@ def set_world(sc, bl_scene, made: Made, match: bool = True) -> None:
     world = made.add(bpy.data.worlds.new("raymarch world"))
     if world.node_tree is None:  # Blender before 5.0
         world.use_nodes = True
-    nodes, links = world.node_tree.nodes, world.node_tree.links
+    nodes = world.node_tree.nodes
     background = next(n for n in nodes if n.type == "BACKGROUND")
     background.inputs["Color"].default_value = (*sc.render.background, 1.0)
     background.inputs["Strength"].default_value = 1.0

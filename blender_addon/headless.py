@@ -102,6 +102,10 @@ def build_and_render(args, size) -> int:
         bl_scene.render.image_settings.color_depth = "8"
 
         def render_to(tmp: str) -> None:
+            lights = [o for o in bl_scene.objects if o.type == "LIGHT" and not o.hide_render]
+            if args.engine == "CYCLES" and args.look == "MATCH" and len(lights) > 1:
+                render_light_by_light(bl_scene, lights, tmp)
+                return
             bl_scene.render.filepath = tmp
             bpy.ops.render.render(write_still=True)
 
@@ -109,6 +113,46 @@ def build_and_render(args, size) -> int:
         save(args.render, render_to)
         print(f"{args.render}: rendered with {args.engine} in {time.perf_counter() - start:.2f} s")
     return 0
+
+
+def render_light_by_light(bl_scene, lights, path: str) -> None:
+    """One render per light, summed, as the marcher sums its lights.  Cycles picks one light
+    per sample, so with several lights a render converges slowly; each light alone is
+    exact (hard shadows) or nearly so.  The terms no light makes (the ambient term, the
+    background) are in every pass: they are rendered once more with every light hidden and
+    taken away n - 1 times, so the sum is exact:  sum(pass_i) - (n - 1) pass_none."""
+    import tempfile
+
+    import bpy
+
+    settings = bl_scene.render.image_settings
+    kept = (settings.file_format, settings.color_mode, settings.color_depth)
+    settings.file_format, settings.color_mode, settings.color_depth = "OPEN_EXR", "RGB", "32"
+    passes = []
+    try:
+        with tempfile.TemporaryDirectory() as scratch:
+            for k, alone in enumerate([*lights, None]):
+                for light in lights:
+                    light.hide_render = light is not alone
+                bl_scene.render.filepath = os.path.join(scratch, f"pass{k}.exr")
+                bpy.ops.render.render(write_still=True)
+                image = bpy.data.images.load(bl_scene.render.filepath)
+                passes.append(list(image.pixels))
+                bpy.data.images.remove(image)
+    finally:
+        for light in lights:
+            light.hide_render = False
+        settings.file_format, settings.color_mode, settings.color_depth = kept
+    *lit, none = passes
+    n = len(lit)
+    total = [sum(values) - (n - 1) * base for *values, base in zip(*lit, none, strict=True)]
+    for k in range(3, len(total), 4):
+        total[k] = 1.0
+    width, height = bl_scene.render.resolution_x, bl_scene.render.resolution_y
+    image = bpy.data.images.new("raymarch sum", width, height, float_buffer=True)
+    image.pixels.foreach_set(total)
+    image.save_render(path, scene=bl_scene)
+    bpy.data.images.remove(image)
 
 
 def save(path: str, write) -> None:

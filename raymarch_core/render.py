@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import multiprocessing
+import multiprocessing.connection
 import os
 import signal
 import sys
@@ -199,42 +200,15 @@ def used_materials(scene: Scene) -> set[int]:
 
 class WorkerError(RuntimeError):
     """A worker process failed (a bug: the scene was already shaded once in the parent).
-    Its message carries the worker's traceback as text, so it always pickles."""
+    Its message carries the worker's traceback as text."""
 
 
 _worker: tuple[Shader, View] | None = None
-_worker_failure: str = ""
 
 
 def _start_worker(scene: Scene, parts: Parts = REFERENCE) -> None:
     global _worker
     _worker = (make_shader(scene, parts), view_of(scene))
-
-
-def _start_pool_worker(scene: Scene) -> None:
-    """A pool process's initializer.  It must never raise: multiprocessing would start a new
-    process in its place, forever.  A failure is kept and reported by the first band."""
-    global _worker_failure
-    _quiet_signals()
-    try:
-        _start_worker(scene)
-    except BaseException:
-        _worker_failure = traceback.format_exc()
-
-
-def _quiet_signals() -> None:
-    """In a worker: Ctrl-C is the parent's to handle (it stops the pool), SIGTERM simply ends
-    the process, and so does the parent's death (Linux), so no orphan goes on computing."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-
-            libc = ctypes.CDLL(None, use_errno=True)
-            libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-        except (OSError, AttributeError):  # pragma: no cover - no prctl
-            pass
 
 
 def _render_rows(rows: tuple[int, int]) -> tuple[int, array]:
@@ -245,16 +219,6 @@ def _render_rows(rows: tuple[int, int]) -> tuple[int, array]:
         for i in range(view.width):
             out.extend(shader(*view.ray(i, j)))
     return rows[0], out
-
-
-def _render_rows_in_pool(rows: tuple[int, int]) -> tuple[int, array]:
-    if _worker_failure:
-        raise WorkerError(f"a worker could not start:\n{_worker_failure}")
-    try:
-        return _render_rows(rows)
-    except Exception:
-        raise WorkerError(f"a worker failed on rows {rows[0]}..{rows[1] - 1}:\n"
-                            f"{traceback.format_exc()}") from None
 
 
 def tiles(height: int, workers: int) -> list[tuple[int, int]]:
@@ -291,16 +255,94 @@ def _run_bands(scene: Scene, bands: list[tuple[int, int]], workers: int,
     if workers == 1 or len(bands) == 1:
         yield from map(_render_rows, bands)
         return
+    yield from _pool(scene, bands, min(workers, len(bands)))
+
+
+# --- the worker processes ------------------------------------------------------------
+# Not multiprocessing.Pool: it restarts a worker whose initializer fails, forever, and
+# its terminate() can hang on a lock that a killed worker held.  Here each worker has
+# its own pipe; the parent hands out one band at a time, and on any failure or
+# interrupt it stops every worker and returns at once.
+
+def _pool(scene: Scene, bands: list[tuple[int, int]], workers: int) -> Iterator[tuple[int, array]]:
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     context = multiprocessing.get_context(method)
-    with _signals_ignored():  # a Ctrl-C while the workers start would reach them before they ignore it
-        pool = context.Pool(min(workers, len(bands)), initializer=_start_pool_worker, initargs=(scene,))
+    processes, idle = [], []
     try:
-        yield from pool.imap_unordered(_render_rows_in_pool, bands)
-        pool.close()
+        with _signals_ignored():  # a Ctrl-C while the workers start would reach them before they ignore it
+            for _ in range(workers):
+                mine, theirs = context.Pipe()
+                process = context.Process(target=_work, args=(scene, theirs), daemon=True)
+                process.start()
+                theirs.close()
+                processes.append(process)
+                idle.append(mine)
+        todo = list(reversed(bands))
+        busy: dict = {}
+        while todo or busy:
+            while todo and idle:
+                conn = idle.pop()
+                conn.send(todo.pop())
+                busy[conn] = True
+            for conn in multiprocessing.connection.wait(list(busy)):
+                try:
+                    kind, payload = conn.recv()
+                except (EOFError, OSError):
+                    raise WorkerError("a worker process ended unexpectedly") from None
+                if kind == "error":
+                    raise WorkerError(payload)
+                del busy[conn]
+                idle.append(conn)
+                yield payload
     finally:
-        pool.terminate()
-        pool.join()
+        _stop(processes)
+
+
+def _stop(processes: list) -> None:
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    for process in processes:
+        process.join(timeout=5)
+        if process.is_alive():  # pragma: no cover - a worker deaf to SIGTERM
+            process.kill()
+            process.join()
+
+
+def _work(scene: Scene, conn) -> None:
+    """A worker: shade the scene, then render each band it is sent until the pipe closes."""
+    _quiet_signals()
+    try:
+        _start_worker(scene)
+    except BaseException:
+        conn.send(("error", f"a worker could not start:\n{traceback.format_exc()}"))
+        return
+    while True:
+        try:
+            rows = conn.recv()
+        except (EOFError, OSError):
+            return
+        try:
+            result = _render_rows(rows)
+        except Exception:
+            conn.send(("error", f"a worker failed on rows {rows[0]}..{rows[1] - 1}:\n{traceback.format_exc()}"))
+            return
+        conn.send(("rows", result))
+
+
+def _quiet_signals() -> None:
+    """In a worker: Ctrl-C is the parent's to handle (it stops the workers), SIGTERM simply
+    ends the process, and so does the parent's death (Linux), so no orphan goes on computing."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):  # pragma: no cover - no prctl
+            pass
 
 
 @contextlib.contextmanager
