@@ -21,10 +21,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from general_shaders import Branching, Eager  # noqa: E402
 from reference_speed import machine  # noqa: E402
 
 from raymarch_core import gl  # noqa: E402
-from raymarch_core.cli import lesson_scenes  # noqa: E402
+from raymarch_core.paths import lesson_scenes  # noqa: E402
 from raymarch_core.render import render  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
 
@@ -73,8 +74,8 @@ def main() -> None:
     for path in lesson_scenes():
         scene = load_scene(path).with_render(width=640, height=480)
         special = gl.frame_time(scene, repeats=repeats)
-        branching = gl.frame_time(scene, repeats=repeats, general="branching")
-        eager = gl.frame_time(scene, repeats=repeats, general="eager")
+        branching = gl.frame_time(scene, repeats=repeats, generator=Branching)
+        eager = gl.frame_time(scene, repeats=repeats, generator=Eager)
         emit(f"| {path.parent.name}/{path.stem} | {1000 * special:.2f} ms | {1000 * branching:.2f} ms | "
              f"{branching / special:.2f}x | {1000 * eager:.2f} ms | {eager / special:.2f}x |")
     if args.markdown:

@@ -282,17 +282,18 @@ def shade(me, sharp_angle: float) -> None:
 
 def boolean_modifier_build(node, chain: list, name: str, ctx, collection, made: Made, solver: str):
     """The same CSG with Blender's Boolean modifier: one mesh per primitive (placed by its
-    own and its ancestors' transforms), combined left to right, modifiers applied."""
-    is_csg = bool(node.children) and getattr(node, "smooth", 0.0) == 0.0
-    if not is_csg:
+    own and its ancestors' transforms), combined left to right, modifiers applied.  A node
+    whose Blender face (``blender_boolean``) names no operation, or a smooth one, is one
+    manifold3d mesh."""
+    operation = node.blender_boolean if getattr(node, "smooth", 0.0) == 0.0 else None
+    if operation is None:
         solid = mesh.build(node, ctx)
         for outer in reversed(chain):
-            solid = mesh.place(solid, outer)
+            solid = mesh.placed(outer, solid)
         return object_from_manifold(name, solid, collection, made)
     parts = [boolean_modifier_build(child, [*chain, node], f"{name}.{k}", ctx, collection, made, solver)
              for k, child in enumerate(node.children)]
     base = parts[0]
-    operation = {"union": "UNION", "intersection": "INTERSECT", "difference": "DIFFERENCE"}[node.type_name]
     for other in parts[1:]:
         modifier = base.modifiers.new("csg", "BOOLEAN")
         modifier.operation = operation

@@ -15,7 +15,10 @@ is the exact hit: its t, outward normal and top-level object.
            roots are isolated between the roots of its derivative (recursively,
            down to a line) and then bisected to full precision.
 
-Smooth CSG has no closed form: scenes with ``smooth > 0`` raise :class:`NoGroundTruth`.
+Each node type's ``spans`` face calls these (and the CSG nodes combine their children's
+spans with ``union``, ``intersection`` and ``complement``).  Smooth CSG has no closed
+form: scenes with ``smooth > 0`` raise :class:`NoGroundTruth`, and so does any node type
+without a spans face.
 """
 
 from __future__ import annotations
@@ -24,20 +27,18 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from .camera import View
-from .csg import Difference, Intersection, Operator, Union
-from .nodes import Node
+from .nodes import Node, NoGroundTruth  # noqa: F401 - raised by the nodes, caught by stress and study
 from .scene import Scene
-from .sdf import Box, Plane, Sphere, Torus
-from .transform import rotation_matrix
+from .transform import local_ray, world_normal
 from .vec import Vec3, dot
 
+if TYPE_CHECKING:  # pragma: no cover
+    from .sdf import Box, Plane, Sphere, Torus
+
 INF = math.inf
-
-
-class NoGroundTruth(ValueError):  # noqa: N818 - reads better at the raise site
-    """The scene holds something with no exact intersection (smooth CSG)."""
 
 
 @dataclass(frozen=True)
@@ -103,7 +104,7 @@ def real_roots(c: Sequence[float], lo: float, hi: float) -> list[float]:
 
 # --- primitives, in their own frame ------------------------------------------------
 
-def _sphere(node: Sphere, o: Vec3, d: Vec3, obj: int) -> Spans:
+def sphere_spans(node: Sphere, o: Vec3, d: Vec3, obj: int) -> Spans:
     c, r = node.center, node.radius
     oc = (o[0] - c[0], o[1] - c[1], o[2] - c[2])
     a, b, cc = dot(d, d), dot(d, oc), dot(oc, oc) - r * r
@@ -119,7 +120,7 @@ def _sphere(node: Sphere, o: Vec3, d: Vec3, obj: int) -> Spans:
     return [Span(t0, normal(t0), t1, normal(t1), obj)]
 
 
-def _box(node: Box, o: Vec3, d: Vec3, obj: int) -> Spans:
+def box_spans(node: Box, o: Vec3, d: Vec3, obj: int) -> Spans:
     t_in, t_out = -INF, INF
     n_in = n_out = None
     for k in range(3):
@@ -140,7 +141,7 @@ def _box(node: Box, o: Vec3, d: Vec3, obj: int) -> Spans:
     return [Span(t_in, n_in, t_out, n_out, obj)] if t_in < t_out else []
 
 
-def _plane(node: Plane, o: Vec3, d: Vec3, obj: int) -> Spans:
+def plane_spans(node: Plane, o: Vec3, d: Vec3, obj: int) -> Spans:
     n = node.normal
     g0, slope = dot(o, n) + node.offset, dot(d, n)  # g(t) = g0 + t slope; inside where g < 0
     if slope == 0.0:
@@ -154,7 +155,7 @@ def _plane(node: Plane, o: Vec3, d: Vec3, obj: int) -> Spans:
 SWIZZLE = {"x": (1, 2, 0), "y": (2, 0, 1), "z": (0, 1, 2)}
 
 
-def _torus(node: Torus, o: Vec3, d: Vec3, obj: int) -> Spans:
+def torus_spans(node: Torus, o: Vec3, d: Vec3, obj: int) -> Spans:
     u, v, w = SWIZZLE[node.axis]
     c = node.center
     big, small = node.major_radius, node.minor_radius
@@ -198,11 +199,6 @@ def _torus(node: Torus, o: Vec3, d: Vec3, obj: int) -> Spans:
     return spans
 
 
-PRIMITIVES = {Sphere: _sphere, Box: _box, Plane: _plane, Torus: _torus}
-
-
-# --- CSG on intervals --------------------------------------------------------------
-
 def union(a: Spans, b: Spans) -> Spans:
     merged: Spans = []
     for s in sorted(a + b, key=lambda s: s.t_in):
@@ -244,39 +240,17 @@ def _flip(n: Vec3 | None) -> Vec3 | None:
 
 
 def spans_of(node: Node, o: Vec3, d: Vec3, obj: int) -> Spans:
-    """The intervals of t where the ray o + t d is inside the node."""
+    """The intervals of t where the ray o + t d is inside the node: the node's own spans
+    face, in its frame (transform.local_ray), its normals turned back into the world."""
     if node.has_transform:
-        tx, ty, tz = node.translate
-        r = rotation_matrix(*node.rotate)
-        inv = 1.0 / node.scale
-
-        def to_local(v: Vec3) -> Vec3:
-            return tuple(sum(r[row][col] * v[row] for row in range(3)) * inv for col in range(3))
-
-        local = spans_of_local(node, to_local((o[0] - tx, o[1] - ty, o[2] - tz)), to_local(d), obj)
-
-        def to_world(n: Vec3 | None) -> Vec3 | None:
-            return None if n is None else tuple(sum(r[row][col] * n[col] for col in range(3)) for row in range(3))
-
-        return [Span(s.t_in, to_world(s.n_in), s.t_out, to_world(s.n_out), s.obj) for s in local]
-    return spans_of_local(node, o, d, obj)
-
-
-def spans_of_local(node: Node, o: Vec3, d: Vec3, obj: int) -> Spans:
-    if isinstance(node, Operator):
-        if node.smooth > 0.0:
-            raise NoGroundTruth(f"smooth {node.type_name} (smooth = {node.smooth:g}) has no exact intersection")
-        parts = [spans_of(child, o, d, obj) for child in node.children]
-        result = parts[0]
-        for part in parts[1:]:
-            if isinstance(node, Union):
-                result = union(result, part)
-            elif isinstance(node, Intersection):
-                result = intersection(result, part)
-            elif isinstance(node, Difference):
-                result = intersection(result, complement(part, obj))
-        return result
-    return PRIMITIVES[type(node)](node, o, d, obj)
+        o, d_local = local_ray(node, o, d)
+    else:
+        d_local = d
+    children = [spans_of(child, o, d_local, obj) for child in node.children]
+    spans = node.spans(o, d_local, children, obj)
+    if not node.has_transform:
+        return spans
+    return [Span(s.t_in, world_normal(node, s.n_in), s.t_out, world_normal(node, s.n_out), s.obj) for s in spans]
 
 
 @dataclass(frozen=True)
@@ -304,10 +278,10 @@ def first_hit(scene: Scene, o: Vec3, d: Vec3) -> TrueHit | None:
 
 
 def check_exact(scene: Scene) -> None:
-    """Raise NoGroundTruth if the scene has smooth CSG."""
-    for node in scene.nodes():
-        if isinstance(node, Operator) and node.smooth > 0.0:
-            raise NoGroundTruth(f"smooth {node.type_name} (smooth = {node.smooth:g}) has no exact intersection")
+    """Raise NoGroundTruth if a node of the scene has no exact intersection (asked of the
+    nodes themselves, on a ray that misses nothing in particular)."""
+    for obj in scene.objects:
+        spans_of(obj, (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 0)
 
 
 def ground_truth(scene: Scene, view: View) -> list[TrueHit | None]:

@@ -27,7 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from .nodes import CHILDREN, SDF, Node, register
+from .nodes import CHILDREN, SDF, Bounds, Node, NoGroundTruth, register
 from .schema import smooth_radius
 
 
@@ -79,6 +79,7 @@ class Operator(Node):
     """A CSG node: ``children`` (at least two) and an optional smooth radius."""
 
     KEYS: ClassVar = {"children": CHILDREN, "smooth": smooth_radius}
+    ARITY: ClassVar = (2, None)
     smooth: float = 0.0
 
     signs: ClassVar = (1.0, 1.0, 1.0)
@@ -144,22 +145,55 @@ class Operator(Node):
     def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
         raise NotImplementedError
 
-    def decider(self, values: list[float]) -> int:
-        """Which child's distance gives the value here (for its material): the first
-        smallest of the signed values sa * a, sb * b, sb * c, ..."""
+    # --- the material rides with the distance -------------------------------------
+    def sample(self, children: tuple, material: int):
+        """(distance, material): the distance of ``distance``, and the material of the child
+        that decides it, the first one smallest among the signed values sa * a, sb * b, ..."""
+        combine = self._combine()
         sa, sb, _ = self.signs
-        signed = [sa * values[0]] + [sb * v for v in values[1:]]
-        return min(range(len(signed)), key=signed.__getitem__)
+        first, rest = children[0], children[1:]
 
-    # --- the GLSL face (see glsl.py): op(a, b) for two distance expressions
+        def sample(x: float, y: float, z: float) -> tuple[float, int]:
+            d, m = first(x, y, z)
+            best = sa * d
+            for g in rest:
+                e, n = g(x, y, z)
+                if sb * e < best:
+                    best, m = sb * e, n
+                d = combine(d, e)
+            return d, m
+
+        return sample
+
+    # --- the GLSL face (see glsl.py) ------------------------------------------------
     GLSL_SHARP: ClassVar[str] = ""
 
     def glsl(self, a: str, b: str, lit) -> str:
+        """op(a, b) for two distance expressions."""
         if self.smooth > 0.0:
             sa, sb, sr = ("-" if s < 0 else "" for s in self.signs)
             k = self.smooth
             return f"{sr}smin({sa}({a}), {sb}({b}), {lit.num(k)}, {lit.num(0.25 / k)})"
         return self.GLSL_SHARP.format(a=a, b=b)
+
+    def glsl_source(self) -> str:
+        return GLSL_SMIN if self.smooth > 0.0 else ""
+
+    def glsl_body(self, p: str, children: list[str], lit) -> str:
+        """Folded left as statements: one long nested expression compiles slowly."""
+        lines = [f"    real d = {children[0]}({p});\n"]
+        lines += [f"    d = {self.glsl('d', f'{child}({p})', lit)};\n" for child in children[1:]]
+        return "".join(lines) + "    return d;\n"
+
+    def glsl_sample_body(self, p: str, children: list[str], material: str, lit) -> str:
+        sa, sb, _ = ("-" if s < 0 else "" for s in self.signs)
+        lines = [f"    vec2r s = {children[0]}({p});\n", "    real d = s.x;\n",
+                 f"    real best = {sa}s.x;\n", "    real m = s.y;\n"]
+        for child in children[1:]:
+            lines += [f"    s = {child}({p});\n",
+                      f"    if ({sb}s.x < best) {{ best = {sb}s.x; m = s.y; }}\n",
+                      f"    d = {self.glsl('d', 's.x', lit)};\n"]
+        return "".join(lines) + "    return vec2r(d, m);\n"
 
     # --- the mesh face (see mesh.py): manifold3d booleans, or a level set when smooth
     def mesh(self, ctx, children):
@@ -186,6 +220,30 @@ class Operator(Node):
     def mesh_pair(self, a, b):
         raise NotImplementedError
 
+    # --- the analytic face (see analytic.py) ----------------------------------------
+    def spans(self, o, d, children: list, obj: int) -> list:
+        if self.smooth > 0.0:
+            raise NoGroundTruth(f"smooth {self.type_name} (smooth = {self.smooth:g}) has no exact intersection")
+        from . import analytic
+
+        result = children[0]
+        for part in children[1:]:
+            result = self.spans_pair(analytic, result, part, obj)
+        return result
+
+    def spans_pair(self, analytic, a: list, b: list, obj: int) -> list:
+        raise NotImplementedError
+
+    # --- the bounds face: smin and smax move a surface by at most k / 4 ------------
+    def bounds(self, children: list) -> Bounds:
+        box = self.bounds_of(children)
+        if box is None or self.smooth == 0.0:
+            return box
+        pad = 0.25 * self.smooth
+        return (tuple(c - pad for c in box[0]), tuple(c + pad for c in box[1]))
+
+    def bounds_of(self, children: list) -> Bounds:
+        raise NotImplementedError
 
 @register
 @dataclass(frozen=True, kw_only=True)
@@ -194,9 +252,29 @@ class Union(Operator):
 
     type_name: ClassVar[str] = "union"
     GLSL_SHARP: ClassVar[str] = "min({a}, {b})"
+    blender_boolean: ClassVar[str] = "UNION"
+    EXAMPLES: ClassVar = (
+        {"children": [{"type": "sphere", "center": [-0.4, 0.0, 0.0], "radius": 0.6},
+                      {"type": "box", "center": [0.4, 0.0, 0.0], "half_size": [0.4, 0.5, 0.3]}]},
+        {"smooth": 0.3, "children": [{"type": "sphere", "center": [-0.4, 0.0, 0.0], "radius": 0.5},
+                                     {"type": "sphere", "center": [0.4, 0.0, 0.0], "radius": 0.5}]},
+        {"children": [{"type": "sphere", "center": [-0.6, 0.0, 0.0], "radius": 0.4},
+                      {"type": "torus", "center": [0.0, 0.0, 0.0], "major_radius": 0.5, "minor_radius": 0.15,
+                       "axis": "y"},
+                      {"type": "box", "center": [0.6, 0.0, 0.0], "half_size": [0.3, 0.3, 0.3]}]},
+    )
 
     def mesh_pair(self, a, b):
         return a + b
+
+    def spans_pair(self, analytic, a, b, obj):
+        return analytic.union(a, b)
+
+    def bounds_of(self, children):
+        if any(box is None for box in children):
+            return None
+        return (tuple(min(b[0][k] for b in children) for k in range(3)),
+                tuple(max(b[1][k] for b in children) for k in range(3)))
 
     def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
         def union_pair(x: float, y: float, z: float) -> float:
@@ -216,9 +294,26 @@ class Intersection(Operator):
     type_name: ClassVar[str] = "intersection"
     signs: ClassVar = (-1.0, -1.0, -1.0)
     GLSL_SHARP: ClassVar[str] = "max({a}, {b})"
+    blender_boolean: ClassVar[str] = "INTERSECT"
+    EXAMPLES: ClassVar = (
+        {"children": [{"type": "sphere", "center": [0.0, 0.0, 0.0], "radius": 0.8},
+                      {"type": "box", "center": [0.0, 0.0, 0.0], "half_size": [0.6, 0.6, 0.6]}]},
+        {"smooth": 0.2, "children": [{"type": "sphere", "center": [0.0, 0.0, 0.0], "radius": 0.8},
+                                     {"type": "box", "center": [0.0, 0.0, 0.0], "half_size": [0.6, 0.6, 0.6]}]},
+    )
 
     def mesh_pair(self, a, b):
         return a ^ b
+
+    def spans_pair(self, analytic, a, b, obj):
+        return analytic.intersection(a, b)
+
+    def bounds_of(self, children):
+        finite = [b for b in children if b is not None]
+        if not finite:
+            return None
+        return (tuple(max(b[0][k] for b in finite) for k in range(3)),
+                tuple(min(b[1][k] for b in finite) for k in range(3)))
 
     def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
         def intersection_pair(x: float, y: float, z: float) -> float:
@@ -238,9 +333,22 @@ class Difference(Operator):
     type_name: ClassVar[str] = "difference"
     signs: ClassVar = (-1.0, 1.0, -1.0)
     GLSL_SHARP: ClassVar[str] = "max({a}, -({b}))"
+    blender_boolean: ClassVar[str] = "DIFFERENCE"
+    EXAMPLES: ClassVar = (
+        {"children": [{"type": "box", "center": [0.0, 0.0, 0.0], "half_size": [0.6, 0.6, 0.6]},
+                      {"type": "sphere", "center": [0.3, 0.3, 0.3], "radius": 0.6}]},
+        {"smooth": 0.15, "children": [{"type": "box", "center": [0.0, 0.0, 0.0], "half_size": [0.6, 0.6, 0.6]},
+                                      {"type": "sphere", "center": [0.3, 0.3, 0.3], "radius": 0.6}]},
+    )
 
     def mesh_pair(self, a, b):
         return a - b
+
+    def spans_pair(self, analytic, a, b, obj):
+        return analytic.intersection(a, analytic.complement(b, obj))
+
+    def bounds_of(self, children):
+        return children[0]
 
     def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
         def difference_pair(x: float, y: float, z: float) -> float:

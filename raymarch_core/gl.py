@@ -14,7 +14,7 @@ import time
 from array import array
 from functools import lru_cache
 
-from .glsl import GENERAL_SETTINGS, VERTEX_SHADER, generate
+from .glsl import VERTEX_SHADER, Generator, generate
 from .render import Frame, view_of
 from .scene import Scene
 from .vec import length, sub
@@ -105,7 +105,7 @@ def explain_compile_error(message: str, source: str, around: int = 3) -> str:
     return "\n".join(shown)
 
 
-def set_uniforms(prog, scene: Scene, width: int, height: int) -> None:
+def set_uniforms(prog, scene: Scene, width: int, height: int, extra: dict | None = None) -> None:
     view = view_of(scene.with_render(width=width, height=height))
     r = scene.render
     values = {
@@ -115,24 +115,22 @@ def set_uniforms(prog, scene: Scene, width: int, height: int) -> None:
         "u_background": r.background, "u_epsilon": r.epsilon, "u_max_distance": r.max_distance,
         "u_normal_epsilon": r.normal_epsilon, "u_soft_k": r.soft_shadow_k,
         "u_relaxation": r.relaxation,
-        "u_shading": GENERAL_SETTINGS["u_shading"].index(r.shading),
-        "u_shadows": GENERAL_SETTINGS["u_shadows"].index(r.shadows if scene.lights else "none"),
-        "u_relative": r.relative_epsilon, "u_max_bounces": r.max_bounces,
     }
+    values.update(extra or {})
     for name, value in values.items():
         if name in prog:  # the compiler drops uniforms the shader does not use
             prog[name].value = value
 
 
-def render_gl(scene: Scene, precision: str = "single", general: str = "") -> Frame:
-    """Render the scene on the GPU; the same channels as the reference.  ``general``:
-    with an unspecialised shader (see glsl.generate)."""
+def render_gl(scene: Scene, precision: str = "single", generator: type[Generator] = Generator) -> Frame:
+    """Render the scene on the GPU; the same channels as the reference.  ``generator``: a
+    variant of the shader's assembly (the benchmarks' unspecialised baselines)."""
     import numpy as np
 
     ctx = context()
     width, height = scene.render.width, scene.render.height
     check_size(width, height, ctx)
-    prog = program(generate(scene, precision, general))
+    prog = program(generate(scene, precision, generator))
     try:
         colour = ctx.texture((width, height), 4, dtype="f4")
         aux = ctx.texture((width, height), 4, dtype="f4")
@@ -142,76 +140,48 @@ def render_gl(scene: Scene, precision: str = "single", general: str = "") -> Fra
                            "use a smaller --size, or --engine reference") from None
     vao = ctx.vertex_array(prog, [])
     try:
-        set_uniforms(prog, scene, width, height)
+        set_uniforms(prog, scene, width, height, generator.uniforms(scene))
         fbo.use()
         ctx.viewport = (0, 0, width, height)
         vao.render(vertices=3)
-        rgba = np.frombuffer(colour.read(), dtype=np.float32).reshape(height, width, 4)[::-1]
-        z_steps = np.frombuffer(aux.read(), dtype=np.float32).reshape(height, width, 4)[::-1]
+        data = array("f", bytes(4 * 6 * width * height))
+        pixels = np.frombuffer(data, dtype=np.float32).reshape(height, width, 6)
+        rgba = np.frombuffer(colour.read(), dtype=np.float32).reshape(height, width, 4)
+        z_steps = np.frombuffer(aux.read(), dtype=np.float32).reshape(height, width, 4)
+        pixels[..., :4] = rgba[::-1]  # the float32 read-back straight into the frame's buffer,
+        pixels[..., 4:] = z_steps[::-1, :, :2]  # rows from the top
     finally:
         for thing in (vao, fbo, colour, aux):
             thing.release()
-    pixels = np.concatenate([rgba, z_steps[..., :2]], axis=2).astype(np.float64)
-    data = array("d")
-    data.frombytes(np.ascontiguousarray(pixels).tobytes())
     return Frame(width, height, data)
 
 
-def evaluate_sdf(scene: Scene, points: list[tuple[float, float, float]]) -> list[float]:
-    """The scene's GLSL SDF (float32) at each point, read back from a float texture."""
-    import numpy as np
-
-    from .glsl import probe_source
-
-    ctx = context()
-    prog = program(probe_source(scene))
-    width = min(len(points), 1024)
-    height = -(-len(points) // width)
-    grid = np.zeros((height * width, 4), dtype=np.float32)
-    grid[: len(points), :3] = points
-    texture = ctx.texture((width, height), 4, grid.tobytes(), dtype="f4")
-    out = ctx.texture((width, height), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[out])
-    vao = ctx.vertex_array(prog, [])
-    try:
-        texture.use(0)
-        if "u_points" in prog:
-            prog["u_points"].value = 0
-        fbo.use()
-        ctx.viewport = (0, 0, width, height)
-        vao.render(vertices=3)
-        values = np.frombuffer(out.read(), dtype=np.float32).reshape(-1, 4)[:, 0]
-    finally:
-        for thing in (vao, fbo, out, texture):
-            thing.release()
-    return [float(v) for v in values[: len(points)]]
-
-
 def time_gl(scene: Scene, precision: str = "single", repeats: int = 1,
-            general: str = "") -> tuple[Frame, float]:
+            generator: type[Generator] = Generator) -> tuple[Frame, float]:
     """Render (once to compile and warm up, then ``repeats`` times); the best time in seconds,
     read-back included."""
-    frame = render_gl(scene, precision, general)
+    frame = render_gl(scene, precision, generator)
     best = float("inf")
     for _ in range(repeats):
         start = time.perf_counter()
-        frame = render_gl(scene, precision, general)
+        frame = render_gl(scene, precision, generator)
         best = min(best, time.perf_counter() - start)
     return frame, best
 
 
-def frame_time(scene: Scene, precision: str = "single", repeats: int = 5, general: str = "") -> float:
+def frame_time(scene: Scene, precision: str = "single", repeats: int = 5,
+               generator: type[Generator] = Generator) -> float:
     """Seconds to draw one frame at the scene's size (best of ``repeats``, after a warm-up),
     waiting for the GPU to finish but reading nothing back: the preview's cost."""
     ctx = context()
-    prog = program(generate(scene, precision, general))
+    prog = program(generate(scene, precision, generator))
     width, height = scene.render.width, scene.render.height
     check_size(width, height, ctx)
     targets = [ctx.texture((width, height), 4, dtype="f4") for _ in range(2)]
     fbo = ctx.framebuffer(color_attachments=targets)
     vao = ctx.vertex_array(prog, [])
     try:
-        set_uniforms(prog, scene, width, height)
+        set_uniforms(prog, scene, width, height, generator.uniforms(scene))
         fbo.use()
         ctx.viewport = (0, 0, width, height)
         best = float("inf")

@@ -36,10 +36,12 @@ def _oiio():
 
 
 def frame_array(frame: Frame) -> np.ndarray:
-    """The frame as a (height, width, 6) float64 array, top row first."""
+    """The frame as a (height, width, 6) array over its own buffer (float64 from the
+    reference, float32 from gl: no copy), top row first."""
     import numpy as np
 
-    return np.frombuffer(frame.data, dtype=np.float64).reshape(frame.height, frame.width, 6)
+    dtype = np.float32 if frame.data.typecode == "f" else np.float64
+    return np.frombuffer(frame.data, dtype=dtype).reshape(frame.height, frame.width, 6)
 
 
 def srgb_encode(linear: np.ndarray) -> np.ndarray:

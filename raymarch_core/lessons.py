@@ -21,11 +21,12 @@ from types import ModuleType
 from . import csg, light, march, reflect
 from .compile import compile_distance
 from .image import frame_array, srgb_encode, write_pixels
+from .paths import ROOT as PROJECT_ROOT
 from .render import Parts, render
 from .scene import Scene, load_scene
 from .sdf import Box, Sphere
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = PROJECT_ROOT
 
 
 @dataclass(frozen=True)

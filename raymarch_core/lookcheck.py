@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .compile import compile_distance, compile_material, scene_root
+from .image import frame_array
 from .light import blinn_phong as blinn_phong_term
 from .light import estimate_normal, hard_shadow, soft_shadow, surface_offset, toward_light
 from .render import Frame, view_of
@@ -60,7 +61,7 @@ def terms(scene: Scene, frame: Frame) -> dict[str, np.ndarray]:
     """Per pixel, the marcher's terms that say where a difference comes from."""
     r = scene.render
     view = view_of(scene)
-    pixels = np.frombuffer(frame.data, dtype=np.float64).reshape(r.height, r.width, 6)
+    pixels = frame_array(frame)
     root = scene_root(scene)
     sdf = compile_distance(root)
     material_at = compile_material(root, scene) if root is not None else (lambda x, y, z: 0)
@@ -102,7 +103,7 @@ def terms(scene: Scene, frame: Frame) -> dict[str, np.ndarray]:
 def compare_look(scene: Scene, frame: Frame, marcher: np.ndarray, blender: np.ndarray) -> LookResult:
     """``marcher`` and ``blender``: (h, w, 3) uint8 sRGB pictures of the same view."""
     diff = np.abs(marcher.astype(np.int32) - blender.astype(np.int32))
-    hit = np.frombuffer(frame.data, dtype=np.float64).reshape(frame.height, frame.width, 6)[..., 3] > 0.5
+    hit = frame_array(frame)[..., 3] > 0.5
     over = (diff.max(axis=2) > OVER) & ~silhouette_band(hit)
     found = terms(scene, frame)
     sources: dict[str, float] = {}

@@ -1,10 +1,10 @@
 """Scene -> manifold3d meshes: the third mirror (for the Blender add-on and mesh tests).
 
 Standard library only: the manifold3d module is handed in, so importing this file
-needs nothing.  Each node type builds its own mesh (its ``mesh`` method, next to its
-SDF and GLSL in sdf.py and csg.py); this module applies the transforms in the
-scene's order (scale, rotate X then Y then Z, translate: manifold's own order) and
-chooses the tessellation.
+needs nothing.  Each node type builds its own mesh (its ``mesh`` face, next to its
+SDF and GLSL in sdf.py and csg.py); transform.placed applies the transforms in the
+scene's order (scale, rotate X then Y then Z, translate: manifold's own order), and
+this module walks the tree and chooses the tessellation.
 
 The tessellation tolerance is the largest distance allowed between the mesh and
 the true surface, relative to the camera's distance from its target (so a scene and
@@ -22,6 +22,7 @@ from typing import Any
 from .compile import compile_distance
 from .nodes import Node
 from .scene import Scene
+from .transform import placed
 from .vec import length, sub
 
 DEFAULT_TOLERANCE = 1e-4
@@ -71,18 +72,7 @@ def build(node: Node, ctx: MeshContext, path: str = "node"):
     status = solid.status()
     if status != ctx.m3d.Error.NoError:
         raise MeshError(f"{path}: manifold3d could not build this {node.type_name}: {status.name}")
-    return place(solid, node)
-
-
-def place(solid, node: Node):
-    """Apply a node's transform to a manifold: scale, rotate (X, Y, Z), translate."""
-    if node.scale != 1.0:
-        solid = solid.scale((node.scale, node.scale, node.scale))
-    if node.rotate != (0.0, 0.0, 0.0):
-        solid = solid.rotate(node.rotate)
-    if node.translate != (0.0, 0.0, 0.0):
-        solid = solid.translate(node.translate)
-    return solid
+    return placed(node, solid)
 
 
 def build_scene(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE) -> list:

@@ -75,3 +75,18 @@ def compare_mesh(frame: Frame, depth: np.ndarray, max_steps: int) -> tuple[MeshC
         marched_only=int((hit & ~mesh_hit).sum()), mesh_only=int((mesh_hit & ~hit).sum()))
     diff = np.where(both, np.abs(np.where(both, depth, 0.0) - np.where(both, marched[..., 4], 0.0)), 0.0)
     return result, np.where(hit != mesh_hit, np.inf, diff)
+
+
+def mesh_frame(scene: Scene, solids: list):
+    """The meshes as a Frame (the registry's mesh engine): RGB and A the hit mask, Z the ray
+    cast's t, steps 0."""
+    from array import array
+
+    from .render import Frame
+
+    depth = mesh_depth(scene, solids)
+    data = array("d")
+    for t in depth.flatten():
+        hit = 1.0 if math.isfinite(t) else 0.0
+        data.extend((hit, hit, hit, hit, float(t), 0.0))
+    return Frame(scene.render.width, scene.render.height, data)

@@ -1,17 +1,34 @@
-"""The node registry: every node type of the scene format, defined once.
+"""The node registry: every node type of the scene format, defined once, with all its faces.
 
 A node type is a frozen dataclass that subclasses :class:`Node` and is decorated
-with :func:`register`.  Its class carries all of its faces:
+with :func:`register`.  Its class answers every question any mirror asks, and
+nothing outside the node classes asks which kind a node is:
 
-* ``KEYS``      -- how the loader checks each of its keys (its fields give defaults);
-* ``distance``  -- the Python face: a closure ``f(x, y, z) -> float``, the SDF the
-  reference marcher evaluates;
-* ``GLSL`` and ``glsl`` -- the GLSL face: the helper function the shader needs and
-  the call that evaluates this node (see :mod:`raymarch_core.glsl`).
+=============  ======================================================================
+``ARITY``      how many children it takes: (least, most); most None for no limit
+``KEYS``       how the loader checks each of its keys (its fields give defaults)
+``check``      its own cross-key validation (a key that depends on another)
+``distance``   the Python face: ``f(x, y, z) -> float`` from its children's closures
+``sample``     the same with the material: ``f(x, y, z) -> (distance, material)``
+``glsl_body``  the GLSL face: statements ending in ``return``, from its children's
+               function names (``glsl_sample_body``: the same returning (d, material))
+``spans``      the analytic face: the intervals of t where a ray is inside it, from its
+               children's (or :class:`NoGroundTruth`: it has no exact intersection)
+``mesh``       the mesh face: a manifold3d solid from its children's
+``bounds``     a conservative box around its surface, from its children's (None: unbounded)
+``blender_boolean``  the Blender face: the Boolean modifier operation that builds it
+               from its children's meshes, or None (built as one manifold3d mesh)
+``EXAMPLES``   a few node tables for the tests that walk the registry
+=============  ======================================================================
+
+Every face works in the node's own frame; the transform every node may carry (scale,
+rotate, translate) is applied around it, once per face, by :mod:`raymarch_core.transform`.
+The material rides with the distance: a node's own material wins over everything
+below it, a primitive without one is "default", and each operator decides which
+child's material a point takes along with its distance (see ``sample``).
 
 Primitives live in :mod:`raymarch_core.sdf` (lesson 2), the CSG operators in
-:mod:`raymarch_core.csg` (lesson 5).  Transforms are common to every node and live
-in :mod:`raymarch_core.transform`.
+:mod:`raymarch_core.csg` (lesson 5).
 """
 
 from __future__ import annotations
@@ -26,23 +43,38 @@ from .vec import Vec3
 SDF = Callable[[float, float, float], float]
 """A signed distance function on bare coordinates: ``f(x, y, z) -> distance``."""
 
+Sample = Callable[[float, float, float], tuple[float, int]]
+"""A distance with its material: ``f(x, y, z) -> (distance, index into scene.materials)``."""
+
+Bounds = tuple[Vec3, Vec3] | None
+"""(lowest corner, highest corner) of a box that holds the surface, or None: unbounded."""
+
 NODE_TYPES: dict[str, type[Node]] = {}
 
 
+class NoGroundTruth(ValueError):  # noqa: N818 - reads better at the raise site
+    """A node with no exact ray intersection (smooth CSG, and node types without one)."""
+
+
 def CHILDREN(value, path):  # noqa: N802 - a marker the loader recognises
-    """The ``children`` key of a CSG node: the loader reads these nodes itself."""
+    """The ``children`` key of a node with children: the loader reads these nodes itself."""
     raise AssertionError("the loader reads children")
 
 
 def node_type_names() -> list[str]:
     """Every node type, primitives first (as the lessons meet them)."""
-    return sorted(NODE_TYPES, key=lambda name: "children" in NODE_TYPES[name].KEYS)
+    return sorted(NODE_TYPES, key=lambda name: NODE_TYPES[name].ARITY[0] > 0)
 
 
 def register(cls: type[Node]) -> type[Node]:
     """Add a node class to the registry under its ``type_name``."""
     NODE_TYPES[cls.type_name] = cls
     return cls
+
+
+def unregister(name: str) -> None:
+    """Remove a node type (tests register throwaway ones)."""
+    NODE_TYPES.pop(name, None)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -55,27 +87,74 @@ class Node:
 
     type_name: ClassVar[str] = ""
     KEYS: ClassVar[dict[str, Check]] = {}
+    ARITY: ClassVar[tuple[int, int | None]] = (0, 0)
+    EXAMPLES: ClassVar[tuple[dict, ...]] = ()
     material: str | None = None
     scale: float = 1.0
     rotate: Vec3 = (0.0, 0.0, 0.0)
     translate: Vec3 = (0.0, 0.0, 0.0)
     children: tuple[Node, ...] = ()
-    """Only CSG nodes have children; their loader asks for at least two."""
 
     @property
     def has_transform(self) -> bool:
         return self.scale != 1.0 or self.rotate != (0.0, 0.0, 0.0) or self.translate != (0.0, 0.0, 0.0)
 
+    def check(self, path: str) -> None:
+        """Cross-key validation, after every key passed its own check; raise KeyPathError."""
+
+    # --- the Python faces -----------------------------------------------------------
     def distance(self, children: tuple[SDF, ...]) -> SDF:
-        """The Python face: this node's SDF before its transform."""
+        """This node's SDF in its own frame, from its children's."""
         raise NotImplementedError
 
+    def sample(self, children: tuple[Sample, ...], material: int) -> Sample:
+        """(distance, material) in its own frame.  A leaf shows ``material`` (its own, or the
+        default); a node with children decides between theirs."""
+        f = self.distance(())
+
+        def leaf(x: float, y: float, z: float) -> tuple[float, int]:
+            return f(x, y, z), material
+
+        return leaf
+
+    # --- the GLSL face (see glsl.py), written with the types real / vec3r / vec2r ---
     GLSL: ClassVar[str] = ""
-    """The GLSL face: helper functions, written with the types ``real``/``vec3r``."""
+    """Helper functions this node type needs in the shader."""
 
     def glsl_source(self) -> str:
-        """The helper source this node needs in the shader."""
+        """The helper source this node needs in the shader (once per scene)."""
         return self.GLSL
+
+    def glsl(self, p: str, lit) -> str:
+        """A leaf's distance as one GLSL expression of the point expression ``p``."""
+        raise NotImplementedError
+
+    def glsl_body(self, p: str, children: list[str], lit) -> str:
+        """Statements that return this node's distance at ``p``; ``children`` are the names of
+        the children's ``real f(vec3r)`` functions."""
+        return f"    return {self.glsl(p, lit)};\n"
+
+    def glsl_sample_body(self, p: str, children: list[str], material: str, lit) -> str:
+        """Statements that return vec2r(distance, material); ``children`` name the children's
+        ``vec2r f(vec3r)`` functions, ``material`` is this leaf's index as a GLSL literal."""
+        return f"    return vec2r({self.glsl(p, lit)}, {material});\n"
+
+    # --- the other mirrors ------------------------------------------------------------
+    def spans(self, o: Vec3, d: Vec3, children: list, obj: int) -> list:
+        """The intervals of t where o + t d is inside (see analytic.py), from the children's."""
+        raise NoGroundTruth(f"a {self.type_name} has no exact ray intersection")
+
+    def mesh(self, ctx, children: list):
+        """A manifold3d solid in the node's own frame (see mesh.py), from the children's."""
+        raise NotImplementedError(f"{self.type_name} has no mesh")
+
+    def bounds(self, children: list[Bounds]) -> Bounds:
+        """A box holding the surface, in the node's own frame, from the children's."""
+        return None
+
+    blender_boolean: ClassVar[str | None] = None
+    """The Blender Boolean modifier operation ("UNION", ...) that combines the children's
+    meshes into this node, or None: built as one manifold3d mesh."""
 
     def walk(self):
         """This node and all below it, depth first."""

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from math import inf
 
 from .camera import View, make_view
-from .compile import compile_distance, compile_material, scene_root
+from .compile import compile_distance, compile_material, scene_root, used_materials
 from .light import estimate_normal, hard_shadow, lit, no_shadow, soft_shadow, surface_offset
 from .march import HIT, march, march_relaxed
 from .nodes import SDF
@@ -47,7 +47,9 @@ HitColour = Callable[[Vec3, Vec3, float, int], Vec3]
 
 @dataclass(frozen=True)
 class Frame:
-    """A rendered image: 6 floats a pixel (CHANNELS), rows from the top, linear RGB."""
+    """A rendered image: 6 floats a pixel (CHANNELS), rows from the top, linear RGB, in one
+    contiguous buffer: an array of doubles ("d") from the reference, of floats ("f") from gl,
+    written to files as it is (image.frame_array views it without a copy)."""
 
     width: int
     height: int
@@ -180,22 +182,6 @@ def _lit_colour(scene: Scene, sdf: SDF, parts: Parts) -> HitColour:
                                                  parts.reflect)
 
 
-def used_materials(scene: Scene) -> set[int]:
-    """Indices of the materials some surface of the scene can show."""
-    used: set[int] = set()
-
-    def visit(node) -> None:
-        if node.material is not None or not node.children:
-            used.add(scene.material_index(node.material))
-            return
-        for child in node.children:
-            visit(child)
-
-    for obj in scene.objects:
-        visit(obj)
-    return used
-
-
 # --- the image loop, in parallel tiles -------------------------------------------
 
 class WorkerError(RuntimeError):
@@ -282,13 +268,16 @@ def _pool(scene: Scene, bands: list[tuple[int, int]], workers: int) -> Iterator[
         while todo or busy:
             while todo and idle:
                 conn = idle.pop()
-                conn.send(todo.pop())
+                try:
+                    conn.send(todo.pop())
+                except OSError:  # it ended already: its last words are still in the pipe
+                    raise WorkerError(_last_words(conn)) from None
                 busy[conn] = True
             for conn in multiprocessing.connection.wait(list(busy)):
                 try:
                     kind, payload = conn.recv()
                 except (EOFError, OSError):
-                    raise WorkerError("a worker process ended unexpectedly") from None
+                    raise WorkerError(_last_words(conn)) from None
                 if kind == "error":
                     raise WorkerError(payload)
                 del busy[conn]
@@ -296,6 +285,18 @@ def _pool(scene: Scene, bands: list[tuple[int, int]], workers: int) -> Iterator[
                 yield payload
     finally:
         _stop(processes)
+
+
+def _last_words(conn) -> str:
+    """What a worker that ended said before it did, if anything."""
+    try:
+        if conn.poll():
+            kind, payload = conn.recv()
+            if kind == "error":
+                return payload
+    except (EOFError, OSError):
+        pass
+    return "a worker process ended unexpectedly"
 
 
 def _stop(processes: list) -> None:

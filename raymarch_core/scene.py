@@ -343,20 +343,29 @@ def _read_node(raw: Any, path: str, materials: set[str]) -> Node:
     spec = {key: (check, defaults.get(key, REQUIRED)) for key, check in cls.KEYS.items() if check is not CHILDREN}
     spec.update(TRANSFORM_KEYS)
     body = {k: v for k, v in raw.items() if k not in ("type", "children")}
-    if "children" in raw and "children" not in cls.KEYS:
-        raise KeyPathError(f"{path}.children", f"no children on a {cls.type_name} (only CSG nodes have them)")
+    least, most = cls.ARITY
+    if "children" in raw and most == 0:
+        raise KeyPathError(f"{path}.children", f"no children on a {cls.type_name} (it takes none)")
     values = read_table(body, path, spec)
 
     if values["material"] is not None and values["material"] not in materials:
         raise KeyPathError(f"{path}.material", "a material defined under [materials] or \"default\"",
                            values["material"])
-    if "children" in cls.KEYS:
+    if most != 0:
         kids = raw.get("children")
-        if not isinstance(kids, list) or len(kids) < 2:
-            raise KeyPathError(f"{path}.children", "an array of at least two nodes", kids)
+        if not isinstance(kids, list) or len(kids) < least or (most is not None and len(kids) > most):
+            count = (f"exactly {least} node{'s' if least > 1 else ''}" if least == most else
+                     f"at least {_count_words(least)} nodes" if most is None else f"{least} to {most} nodes")
+            raise KeyPathError(f"{path}.children", f"an array of {count}", kids)
         values["children"] = tuple(
             _read_node(kid, f"{path}.children[{k}]", materials) for k, kid in enumerate(kids))
-    return cls(**values)
+    node = cls(**values)
+    node.check(path)
+    return node
+
+
+def _count_words(n: int) -> str:
+    return {1: "one", 2: "two", 3: "three"}.get(n, str(n))
 
 
 __all__ = ["Camera", "Light", "Material", "Node", "Render", "Scene", "SceneError", "load_scene", "loads_scene"]

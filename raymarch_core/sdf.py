@@ -49,6 +49,17 @@ real sd_sphere(vec3r p, vec3r c, real r) {
     def glsl(self, p: str, lit) -> str:
         return f"sd_sphere({p}, {lit.vec(self.center)}, {lit.num(self.radius)})"
 
+    EXAMPLES: ClassVar = ({"center": [0.2, -0.1, 0.3], "radius": 0.8},)
+
+    def spans(self, o, d, children, obj):
+        from .analytic import sphere_spans
+
+        return sphere_spans(self, o, d, obj)
+
+    def bounds(self, children=()):
+        r = self.radius
+        return (tuple(c - r for c in self.center), tuple(c + r for c in self.center))
+
     def mesh(self, ctx, children=()):
         """A geodesic sphere whose segments keep it within the tolerance."""
         segments = ctx.segments(self.radius, multiple=4)
@@ -99,6 +110,17 @@ real sd_box(vec3r p, vec3r c, vec3r b) {
     def glsl(self, p: str, lit) -> str:
         return f"sd_box({p}, {lit.vec(self.center)}, {lit.vec(self.half_size)})"
 
+    EXAMPLES: ClassVar = ({"center": [0.0, 0.1, 0.0], "half_size": [0.6, 0.4, 0.5], "rotate": [10.0, 20.0, 30.0]},)
+
+    def spans(self, o, d, children, obj):
+        from .analytic import box_spans
+
+        return box_spans(self, o, d, obj)
+
+    def bounds(self, children=()):
+        return (tuple(c - b for c, b in zip(self.center, self.half_size, strict=True)),
+                tuple(c + b for c, b in zip(self.center, self.half_size, strict=True)))
+
     def mesh(self, ctx, children=()):
         size = tuple(2.0 * b for b in self.half_size)
         return ctx.m3d.Manifold.cube(size, True).translate(self.center)
@@ -134,6 +156,13 @@ real sd_plane(vec3r p, vec3r n, real d) {
 
     def glsl(self, p: str, lit) -> str:
         return f"sd_plane({p}, {lit.vec(self.normal)}, {lit.num(self.offset)})"
+
+    EXAMPLES: ClassVar = ({"normal": [0.0, 1.0, 0.2], "offset": 0.5},)
+
+    def spans(self, o, d, children, obj):
+        from .analytic import plane_spans
+
+        return plane_spans(self, o, d, obj)
 
     def mesh(self, ctx, children=()):
         """The half-space p . n + d <= 0, clipped to what the marcher can reach: its top face is
@@ -235,6 +264,22 @@ real sd_torus_implicit(vec3r q, real r1, real r2) {
         name = "sd_torus" if self.formula == "exact" else "sd_torus_implicit"
         q = f"({p} - {lit.vec(self.center)}).{self.SWIZZLE[self.axis]}"
         return f"{name}({q}, {lit.num(self.major_radius)}, {lit.num(self.minor_radius)})"
+
+    EXAMPLES: ClassVar = (
+        {"center": [0.0, 0.0, 0.0], "major_radius": 0.9, "minor_radius": 0.25, "axis": "y"},
+        {"center": [0.1, 0.0, 0.2], "major_radius": 0.8, "minor_radius": 0.3, "axis": "x", "formula": "implicit"},
+    )
+
+    def spans(self, o, d, children, obj):
+        from .analytic import torus_spans
+
+        return torus_spans(self, o, d, obj)
+
+    def bounds(self, children=()):
+        reach, tube = self.major_radius + self.minor_radius, self.minor_radius
+        half = tuple(tube if axis == self.axis else reach for axis in "xyz")
+        return (tuple(c - h for c, h in zip(self.center, half, strict=True)),
+                tuple(c + h for c, h in zip(self.center, half, strict=True)))
 
     def mesh(self, ctx, children=()):
         """A circle of radius r2 at distance r1, revolved about the axis (the same surface

@@ -18,27 +18,25 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
 
 from .analytic import NoGroundTruth, ground_truth
 from .compare import compare_frames
+from .engines import MARCHERS
+from .engines import render as render_engine
 from .image import frame_array
-from .render import Frame, render, view_of
+from .paths import STRESS
+from .render import Frame, view_of
 from .scene import Scene, load_scene
 from .sdf import Torus
 
-STRESS_DIR = Path(__file__).resolve().parent.parent / "scenes" / "stress"
-ENGINES = ("reference", "gl-single", "gl-double")
+STRESS_DIR = STRESS
+ENGINES = MARCHERS
 
 
 def render_with(engine: str, scene: Scene, workers: int | None = None) -> Frame:
-    if engine == "reference":
-        return render(scene, workers)
-    from .gl import render_gl
-
-    return render_gl(scene, engine.removeprefix("gl-"))
+    return render_engine(scene, engine, workers)
 
 
 @dataclass

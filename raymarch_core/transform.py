@@ -15,7 +15,8 @@ from collections.abc import Callable
 from math import cos, radians, sin
 from typing import TypeVar
 
-from .nodes import SDF, Node
+from .nodes import SDF, Bounds, Node, Sample
+from .vec import Vec3
 
 Matrix3 = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
 T = TypeVar("T")
@@ -67,7 +68,7 @@ def transformed(node: Node, sdf: SDF) -> SDF:
     s = node.scale
     inv_s = 1.0 / s
 
-    def moved(x: float, y: float, z: float) -> float:
+    def moved(x: float, y: float, z: float) -> float:  # to_local, inlined: this is the march's hot path
         x, y, z = x - tx, y - ty, z - tz
         return s * sdf(
             (a * x + d * y + g * z) * inv_s,
@@ -78,8 +79,88 @@ def transformed(node: Node, sdf: SDF) -> SDF:
     return moved
 
 
+# --- the same transform, for every other face ------------------------------------------
+# Below: the sample (distance and material), the GLSL, the analytic spans, the mesh and
+# the bounds.  Each is the formula above, written once for its mirror.
+
+def sampled(node: Node, sample: Sample) -> Sample:
+    """(s * d, material) at R^T (p - t) / s."""
+    if not node.has_transform:
+        return sample
+    s = node.scale
+    local = to_local(node)
+
+    def moved(x: float, y: float, z: float) -> tuple[float, int]:
+        d, m = sample(*local(x, y, z))
+        return s * d, m
+
+    return moved
+
+
+def glsl_local(node: Node, lit) -> tuple[str, str, str]:
+    """(statements making the local point q, the point's name, the factor s on the distance)."""
+    if not node.has_transform:
+        return "", "p", ""
+    t = lit.vec(node.translate)
+    if node.scale == 1.0 and node.rotate == (0.0, 0.0, 0.0):
+        return f"    vec3r q = p - {t};\n", "q", ""
+    (a, b, c), (d, e, f), (g, h, i) = rotation_matrix(*node.rotate)
+    n, inv = lit.num, lit.num(1.0 / node.scale)
+    prelude = (
+        f"    vec3r x = p - {t};\n"
+        f"    vec3r q = vec3r(({n(a)} * x.x + {n(d)} * x.y + {n(g)} * x.z) * {inv},\n"
+        f"                    ({n(b)} * x.x + {n(e)} * x.y + {n(h)} * x.z) * {inv},\n"
+        f"                    ({n(c)} * x.x + {n(f)} * x.y + {n(i)} * x.z) * {inv});\n"
+    )
+    return prelude, "q", lit.num(node.scale)
+
+
+def local_ray(node: Node, o: Vec3, d: Vec3) -> tuple[Vec3, Vec3]:
+    """The ray in the node's frame: R^T (o - t) / s and R^T d / s (t is unchanged)."""
+    tx, ty, tz = node.translate
+    r = rotation_matrix(*node.rotate)
+    inv = 1.0 / node.scale
+
+    def turn(v: Vec3) -> Vec3:
+        return tuple(sum(r[row][col] * v[row] for row in range(3)) * inv for col in range(3))
+
+    return turn((o[0] - tx, o[1] - ty, o[2] - tz)), turn(d)
+
+
+def world_normal(node: Node, n: Vec3 | None) -> Vec3 | None:
+    """A local normal turned back into the world: R n (a uniform scale keeps directions)."""
+    if n is None:
+        return n
+    r = rotation_matrix(*node.rotate)
+    return tuple(sum(r[row][col] * n[col] for col in range(3)) for row in range(3))
+
+
+def placed(node: Node, solid):
+    """A manifold3d solid moved as the node is: scale, rotate (X, Y, Z), translate."""
+    if node.scale != 1.0:
+        solid = solid.scale((node.scale, node.scale, node.scale))
+    if node.rotate != (0.0, 0.0, 0.0):
+        solid = solid.rotate(node.rotate)
+    if node.translate != (0.0, 0.0, 0.0):
+        solid = solid.translate(node.translate)
+    return solid
+
+
+def placed_bounds(node: Node, box: Bounds) -> Bounds:
+    """The world box around the transformed local box (its 8 corners, moved)."""
+    if box is None or not node.has_transform:
+        return box
+    r = rotation_matrix(*node.rotate)
+    s, t = node.scale, node.translate
+    corners = [(x, y, z) for x in (box[0][0], box[1][0]) for y in (box[0][1], box[1][1])
+               for z in (box[0][2], box[1][2])]
+    moved = [tuple(t[k] + s * (r[k][0] * c[0] + r[k][1] * c[1] + r[k][2] * c[2]) for k in range(3))
+             for c in corners]
+    return (tuple(min(m[k] for m in moved) for k in range(3)), tuple(max(m[k] for m in moved) for k in range(3)))
+
+
 def at_local(node: Node, fn: Callable[[float, float, float], T]) -> Callable[[float, float, float], T]:
-    """Evaluate any per-point function (a material lookup, say) in the node's coordinates."""
+    """Evaluate any per-point function in the node's coordinates."""
     if not node.has_transform:
         return fn
     local = to_local(node)

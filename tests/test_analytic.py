@@ -6,12 +6,13 @@ import math
 import random
 
 import pytest
+from registry import registry_nodes
 
 from raymarch_core.analytic import NoGroundTruth, first_hit, real_roots, spans_of
 from raymarch_core.compile import compile_distance
-from raymarch_core.csg import Difference, Intersection, Union
+from raymarch_core.csg import Union
 from raymarch_core.scene import Scene, loads_scene
-from raymarch_core.sdf import Box, Plane, Sphere, Torus
+from raymarch_core.sdf import Plane, Sphere
 from raymarch_core.vec import normalize
 
 CAMERA = loads_scene('format = 1\n[camera]\nposition = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n').camera
@@ -33,21 +34,18 @@ def test_polynomial_roots_are_isolated_and_exact():
     assert real_roots(c, 2.5, 10.0) == pytest.approx([3.0, 4.0], abs=1e-12)
 
 
-NODES = [
-    Sphere(center=(0.2, 0.1, 0.0), radius=1.1),
-    Box(center=(0.0, 0.1, 0.2), half_size=(0.8, 0.5, 0.6), rotate=(10.0, 30.0, -20.0), scale=1.2),
-    Torus(center=(0.0, 0.0, 0.0), major_radius=1.0, minor_radius=0.35, axis="y", rotate=(30.0, 0.0, 10.0)),
-    Torus(center=(0.1, 0.0, 0.0), major_radius=0.9, minor_radius=0.3, axis="x", formula="implicit"),
-    Difference(children=(Box(center=(0.0, 0.0, 0.0), half_size=(0.9, 0.9, 0.9)),
-                         Sphere(center=(0.0, 0.0, 0.0), radius=1.15))),
-    Intersection(children=(Sphere(center=(0.0, 0.0, 0.0), radius=1.15),
-                           Box(center=(0.0, 0.0, 0.0), half_size=(0.9, 0.9, 0.9)))),
-    Union(children=(Sphere(center=(-0.5, 0.0, 0.0), radius=0.7), Torus(center=(0.5, 0.0, 0.0),
-                                                                       major_radius=0.6, minor_radius=0.2))),
-]
+def exact(node) -> bool:
+    try:
+        spans_of(node, (0.0, 0.0, 5.0), (0.0, 0.0, -1.0), 0)
+    except NoGroundTruth:
+        return False
+    return True
 
 
-@pytest.mark.parametrize("node", NODES, ids=lambda n: n.type_name)
+NODES = [(name, node) for name, node in registry_nodes() if exact(node) and node.type_name != "plane"]
+
+
+@pytest.mark.parametrize("node", [n for _, n in NODES], ids=[name for name, _ in NODES])
 def test_exact_hits_lie_on_the_surface_and_nothing_is_nearer(node):
     """The hit point is on the zero set, and sphere tracing from the eye (with a tiny
     epsilon) finds the same first surface: no surface is nearer."""

@@ -47,7 +47,7 @@ BAD = [
      "objects[0].children[1].half_size[2]", "a positive number"),
     (HEAD + '[[objects]]\ntype = "union"\n[[objects.children]]\ntype = "sphere"\ncenter = [0.0, 0.0, 0.0]\n'
      'radius = 1.0\n', "objects[0].children", "at least two"),
-    (HEAD + SPHERE + "radius = 1.0\nchildren = []\n", "objects[0].children", "only CSG nodes"),
+    (HEAD + SPHERE + "radius = 1.0\nchildren = []\n", "objects[0].children", "it takes none"),
     (HEAD + '[[lights]]\ntype = "point"\n', "lights[0].position", "required for a point light"),
     (HEAD + '[[lights]]\ntype = "directional"\ndirection = [0.0, 0.0, 0.0]\n', "lights[0].direction",
      "a non-zero vector"),

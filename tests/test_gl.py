@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import os
-import random
 import subprocess
 import sys
 
@@ -13,16 +12,15 @@ from conftest import ROOT, SCENES
 
 from raymarch_core.cli import main
 from raymarch_core.compare import compare_frames
-from raymarch_core.compile import compile_distance
-from raymarch_core.csg import Difference, Intersection, Operator, Union
 from raymarch_core.glsl import generate
 from raymarch_core.image import read_image
-from raymarch_core.nodes import NODE_TYPES
 from raymarch_core.render import render
-from raymarch_core.scene import Scene, load_scene, loads_scene
-from raymarch_core.sdf import Box, Plane, Sphere, Torus
+from raymarch_core.scene import load_scene, loads_scene
 
 gl = pytest.importorskip("raymarch_core.gl")
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from general_shaders import VARIANTS  # noqa: E402 - the benchmarks' baselines
+
 
 def parity_scenes():
     """Every scene, but the stress cases built to be beyond float32 (see stress.CASES)."""
@@ -131,63 +129,7 @@ radius = 0.6
     assert frame.data == render(scene, workers=1).data or frame.channel("A") == render(scene, workers=1).channel("A")
 
 
-# --- point-wise parity of every node type -----------------------------------------
-
-NODES = [
-    Sphere(center=(0.2, -0.1, 0.3), radius=0.9),
-    Box(center=(0.1, 0.2, -0.2), half_size=(0.7, 0.4, 0.9)),
-    Plane(normal=(0.0, 0.6, 0.8), offset=0.25),
-    Torus(center=(0.1, 0.0, 0.0), major_radius=1.0, minor_radius=0.3, axis="x"),
-    Torus(center=(0.0, 0.2, 0.0), major_radius=1.0, minor_radius=0.3, axis="y"),
-    Torus(center=(0.0, 0.0, -0.1), major_radius=1.0, minor_radius=0.3, axis="z"),
-    Torus(center=(0.0, 0.0, 0.0), major_radius=1.0, minor_radius=0.3, formula="implicit"),
-    Torus(center=(0.0, 0.0, 0.0), major_radius=1.0, minor_radius=0.3, axis="y", formula="implicit"),
-    Box(center=(0.0, 0.0, 0.0), half_size=(0.5, 0.3, 0.4), translate=(0.3, -0.2, 0.1)),
-    Box(center=(0.0, 0.0, 0.0), half_size=(0.5, 0.3, 0.4), rotate=(20.0, 35.0, -50.0), scale=1.3,
-        translate=(0.3, -0.2, 0.1)),
-]
-A = Sphere(center=(0.0, 0.0, 0.0), radius=1.0)
-B = Box(center=(0.4, 0.0, 0.0), half_size=(0.6, 0.6, 0.6), rotate=(0.0, 30.0, 0.0))
-C = Torus(center=(0.0, 0.3, 0.0), major_radius=0.8, minor_radius=0.2, axis="y")
-for op in (Union, Intersection, Difference):
-    NODES.append(op(children=(A, B)))
-    NODES.append(op(children=(A, B, C)))
-    NODES.append(op(children=(A, B), smooth=0.3))
-    NODES.append(op(children=(A, B, C), smooth=0.2, scale=0.8, translate=(0.1, 0.0, 0.0)))
-
-
-def node_id(node):
-    extra = f"-{node.formula}-{node.axis}" if isinstance(node, Torus) else ""
-    extra += "-smooth" if getattr(node, "smooth", 0) else ""
-    extra += "-moved" if node.has_transform else ""
-    return f"{node.type_name}{extra}-{len(node.children)}"
-
-
-@pytest.mark.parametrize("node", NODES, ids=node_id)
-def test_glsl_sdf_equals_python_sdf_at_random_points(node):
-    import numpy as np
-
-    rng = random.Random(hash(node_id(node)) % 1000)
-    points = [tuple(rng.uniform(-2.0, 2.0) for _ in range(3)) for _ in range(4000)]
-    points = [tuple(float(v) for v in np.float32(p)) for p in points]  # what the GPU reads
-    scene = Scene(camera=load_scene(SCENES / "lesson1" / "sphere_mask.toml").camera, objects=(node,))
-    on_gpu = gl.evaluate_sdf(scene, points)
-    f = compile_distance(node)
-    for p, value in zip(points, on_gpu, strict=True):
-        expected = f(*p)
-        assert abs(value - expected) <= 1e-5 * max(1.0, abs(expected)), (p, value, expected)
-
-
-def test_every_node_type_has_both_faces():
-    for name, cls in NODE_TYPES.items():
-        assert callable(getattr(cls, "distance", None))
-        if issubclass(cls, Operator):
-            assert cls.GLSL_SHARP and "{a}" in cls.GLSL_SHARP and "{b}" in cls.GLSL_SHARP, name
-        else:
-            assert "glsl" in cls.__dict__, f"{name} has no GLSL call"
-            assert cls.GLSL or cls.__dict__.get("glsl_source"), f"{name} has no GLSL helper"
-    covered = {type(n).type_name for n in NODES}
-    assert covered == set(NODE_TYPES), "the parity test above covers every node type"
+# --- point-wise parity of every node type: tests/test_registry.py walks the registry ---
 
 
 # --- specialisation ----------------------------------------------------------------
@@ -280,9 +222,10 @@ def test_unspecialised_shaders_render_the_same_image(general, name):
     """The benchmark's baselines compute the same pixels, so their timings compare."""
     scene = load_scene(SCENES / f"{name}.toml").with_render(width=32, height=24)
     special = generate(scene)
-    unspecialised = generate(scene, general=general)
+    variant = VARIANTS[general]
+    unspecialised = generate(scene, generator=variant)
     assert len(unspecialised) > len(special)
-    assert gl.render_gl(scene, general=general).data == gl.render_gl(scene).data
+    assert gl.render_gl(scene, generator=variant).data == gl.render_gl(scene).data
 
 
 def test_check_system_names_the_missing_packages(tmp_path):

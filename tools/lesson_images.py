@@ -2,8 +2,9 @@
 
     python tools/lesson_images.py [--size 160x120]
 
-For every scene of scenes/lessonN/ runs `raymarch compare` into
-lessons/0N_*/images/SCENE/ (reference.png, gl.png, diff.png).
+For every scene of scenes/lessonN/ compares the reference with gl (the library's
+compare_with_gl, what `raymarch compare` runs) into lessons/0N_*/images/SCENE/
+(reference.png, gl.png, diff.png).
 """
 
 from __future__ import annotations
@@ -12,21 +13,23 @@ import argparse
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from raymarch_core.cli import main as raymarch  # noqa: E402
+from raymarch_core.commands.common import load, parse_overrides
+from raymarch_core.commands.compare import compare_with_gl
+from raymarch_core.paths import LESSONS, SCENES
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", default="160x120")
     args = parser.parse_args()
-    failed = 0
-    for lesson in sorted((ROOT / "lessons").glob("0*_*")):
-        for scene in sorted((ROOT / "scenes" / f"lesson{lesson.name[1]}").glob("*.toml")):
-            failed |= raymarch(["compare", str(scene), "--size", args.size, "-o", str(lesson / "images" / scene.stem)])
-    return failed
+    failed = False
+    for lesson in sorted(LESSONS.glob("0*_*")):
+        for path in sorted((SCENES / f"lesson{lesson.name[1]}").glob("*.toml")):
+            scene = load(str(path), parse_overrides([], args.size))
+            failed |= not compare_with_gl(scene, str(path), lesson / "images" / path.stem)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

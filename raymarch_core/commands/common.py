@@ -1,0 +1,187 @@
+"""What every command shares: exit codes, the one-line usage error, --size, --set, --workers, loading."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+import tomllib
+from typing import Any
+
+from ..paths import ROOT, lesson_scenes
+from ..schema import printable
+
+FAILED = 1
+
+
+BAD_INPUT = 2
+
+
+MISSING_PART = 3
+
+
+INTERRUPTED = 130
+
+
+TERMINATED = 143
+
+
+class UsageError(Exception):
+    """Bad command-line input: reported in one line, exit code 2."""
+
+
+def workers_count(text: str) -> int:
+    """--workers N, the same check for every command: 1 <= N <= the stated limit."""
+    from .. import limits
+
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of processes, got {printable(text)!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected at least 1 process, got {n}")
+    if n > limits.WORKERS.value:
+        raise argparse.ArgumentTypeError(f"expected {limits.WORKERS.advice()}, got {n}")
+    return n
+
+
+def parse_size(text: str, option: str = "--size") -> tuple[int, int]:
+    """WIDTHxHEIGHT, within the stated limits (raymarch_core/limits.py)."""
+    from .. import limits
+
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise UsageError(f"{option} {printable(text)}: expected WIDTHxHEIGHT, e.g. 64x48") from None
+    if w < 1 or h < 1:
+        raise UsageError(f"{option} {text}: expected positive width and height")
+    if max(w, h) > limits.SIDE.value:
+        raise UsageError(f"{option} {text}: expected {limits.SIDE.advice()}")
+    if w * h > limits.PIXELS.value:
+        raise UsageError(f"{option} {text}: expected an image of {limits.PIXELS.advice()}")
+    return w, h
+
+
+def parse_overrides(items: list[str], size: str | None) -> dict[str, Any]:
+    """--set KEY=VALUE: VALUE is read as a TOML value, or as a bare string."""
+    overrides: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            raise UsageError(f"--set {item}: expected KEY=VALUE, e.g. render.max_steps=64")
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text
+        overrides[key.strip()] = value
+    if size:
+        overrides["render.width"], overrides["render.height"] = parse_size(size)
+    return overrides
+
+
+def load(path: str, overrides: dict[str, Any] | None = None):
+    from ..scene import load_scene
+
+    scene = load_scene(path, overrides)
+    for warning in scene.warnings:
+        print(f"raymarch: warning: {printable(path)}: {printable(warning)}", file=sys.stderr)
+    return scene
+
+
+def render_timed(scene, workers: int | None, progress: bool | None, label: str, engine: str = "reference"):
+    """Render once with ``engine`` (the registry's, see engines.py); (frame, seconds).  A progress
+    bar on stderr when it is a terminal (the reference reports its rows)."""
+    from ..engines import render
+    from ..progress import ProgressBar
+
+    show = sys.stderr.isatty() if progress is None else progress
+    bar = ProgressBar(label) if show and engine == "reference" else None
+    start = time.perf_counter()
+    try:
+        frame = render(scene, engine, workers, bar)
+    finally:
+        if bar:
+            bar.close()
+    return frame, time.perf_counter() - start
+
+
+def engine_name(engine: str, precision: str = "single") -> str:
+    """--engine gl with --precision: the registry's gl-single or gl-double."""
+    return f"gl-{precision}" if engine == "gl" else engine
+
+
+def require(engine: str) -> None:
+    """Refuse an engine this machine cannot run, with its reason (exit code 3)."""
+    from ..engines import engine as find
+    from ..gl import GLUnavailableError
+
+    reason = find(engine).missing()
+    if reason:
+        raise GLUnavailableError(reason)
+
+
+def printable_lines(text: str) -> str:
+    """Each line with its control characters escaped (names come from the file)."""
+    return "\n".join(printable(line) for line in text.splitlines())
+
+
+def chosen_engines(args: argparse.Namespace) -> list[str]:
+    from ..engines import MARCHERS
+
+    for engine in args.engines:
+        if engine not in MARCHERS:
+            raise UsageError(f"--engine {engine}: expected one of {', '.join(MARCHERS)}")
+    return args.engines or list(MARCHERS)
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+def project_root():
+    return ROOT
+
+
+__all__ = ["lesson_scenes"]

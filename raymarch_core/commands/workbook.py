@@ -1,0 +1,31 @@
+"""``raymarch workbook``: the lessons as HTML, their pictures rendered afresh."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .common import FAILED, load, parse_overrides, parse_size
+from .compare import compare_with_gl
+
+
+def run_workbook(args: argparse.Namespace) -> int:
+    from ..files import check_output_dir
+    from ..gl import context
+    from ..workbook import build
+
+    parse_size(args.size)
+    out = check_output_dir(args.out)
+    context()  # no EGL: one message, before any page
+    failed = []
+
+    def pictures(path: Path, folder: Path) -> None:
+        scene = load(str(path), parse_overrides([], args.size))
+        passed = compare_with_gl(scene, str(path), folder, echo=lambda text: None)
+        print(f"  {path.parent.name}/{path.stem}: {'pictures made' if passed else 'OVER THE TOLERANCE'}")
+        if not passed:
+            failed.append(path)
+
+    pages = build(out, args.size, pictures)
+    print(f"workbook: {pages[0]} and {len(pages) - 1} lesson pages")
+    return FAILED if failed else 0

@@ -1,0 +1,209 @@
+"""Scene -> one GLSL 330 fragment shader that mirrors the reference marcher.
+
+Three parts: ``templates`` (the GLSL of each lesson's functions), ``tree`` (the scene's
+nodes, each by its own GLSL face) and this module, which assembles them.
+
+The shader is generated per scene and holds only what the scene uses: the helper
+of each primitive type present, ``smin`` only with smooth CSG, the normal only
+for normals/lit, the shadow march only with lights and shadows, the mirror loop
+only with a reflective material and max_bounces > 0.  Each part below names the
+Python function it mirrors, and computes the same expressions in the same order.
+
+**Uniforms** (change without recompiling): the camera frame ``u_origin``,
+``u_right``, ``u_up``, ``u_forward``, ``u_h`` = tan(fov/2), ``u_aspect``, ``u_focus``;
+the image size ``u_size``; ``u_background``; and the march's numbers
+``u_epsilon``, ``u_max_distance``, ``u_normal_epsilon``, ``u_soft_k``, ``u_relaxation``
+(the over-relaxed loop is compiled in only when render.relaxation > 1).
+
+**Constants** (baked into the source; a change recompiles): the geometry, the
+transforms, the materials and the lights; and what shapes the code: the shading,
+the shadow kind, relative or absolute epsilon, ``MAX_STEPS`` and ``MAX_BOUNCES``.
+
+``precision="double"`` writes the same shader with ``double``/``dvec3`` (through
+GL_ARB_gpu_shader_fp64) and double literals, for verification against float64.
+"""
+
+from __future__ import annotations
+
+from ..compile import scene_root, used_materials
+from ..scene import Scene
+from .templates import (
+    BLINN_PHONG,
+    CAMERA,
+    COMMON,
+    HARD_SHADOW,
+    HEADER_DOUBLE,
+    HEADER_SINGLE,
+    HIT_COLOURS,
+    LIT_SURFACE,
+    MAIN,
+    MARCH,
+    MARCH_RELAXED,
+    MIRRORS,
+    NORMAL,
+    POW_DOUBLE,
+    POW_SINGLE,
+    SHADE_NORMAL,
+    SOFT_SHADOW,
+    SURFACE,
+    THRESHOLD_ABSOLUTE,
+    THRESHOLD_RELATIVE,
+    UNIFORMS,
+    VERTEX_SHADER,
+)
+from .tree import Literals, TreeWriter
+
+PRECISIONS = ("single", "double")
+
+__all__ = ["PRECISIONS", "VERTEX_SHADER", "Generator", "Literals", "generate"]
+
+
+class Generator:
+    """Writes the shader of one scene at one precision, keeping only what it uses.  The
+    questions below (what the shading needs, which march, which shadows) are methods, so
+    a variant can answer them otherwise (benchmarks/general_shaders.py does)."""
+
+    def __init__(self, scene: Scene, precision: str = "single") -> None:
+        if precision not in PRECISIONS:
+            raise ValueError(f"precision must be one of {PRECISIONS}, got {precision!r}")
+        self.scene = scene
+        self.double = precision == "double"
+        self.lit = Literals(self.double)
+        self.root = scene_root(scene)
+        self.tree = TreeWriter(scene, self.lit)
+
+    @staticmethod
+    def uniforms(scene: Scene) -> dict:
+        """Uniforms a variant adds to gl.set_uniforms' (none here)."""
+        return {}
+
+    # --- what this scene needs ------------------------------------------------------
+    def needs(self, part: str) -> bool:
+        """"material", "normal", "shade_normal" or "lit": whether the shading uses it."""
+        shading = self.scene.render.shading
+        return {"material": shading in ("flat", "lit"), "normal": shading in ("normals", "lit"),
+                "shade_normal": shading == "normals", "lit": shading == "lit"}[part]
+
+    @property
+    def has_shadows(self) -> bool:
+        return bool(self.scene.lights) and self.scene.render.shadows != "none"
+
+    @property
+    def has_mirrors(self) -> bool:
+        r = self.scene.render
+        mats = self.scene.materials
+        return (r.shading == "lit" and r.max_bounces > 0
+                and any(mats[k].reflectivity > 0.0 for k in used_materials(self.scene)))
+
+    @property
+    def has_specular(self) -> bool:
+        return any(m.specular > 0.0 for m in self.scene.materials) and bool(self.scene.lights)
+
+    def settings(self) -> list[str]:
+        """The baked-in numbers and switches: max_steps, max_bounces, the epsilon rule."""
+        r = self.scene.render
+        parts = [f"const int MAX_STEPS = {r.max_steps};\n"]
+        if self.has_mirrors:
+            parts.append(f"const int MAX_BOUNCES = {r.max_bounces};\n")
+        threshold = THRESHOLD_RELATIVE if r.relative_epsilon else THRESHOLD_ABSOLUTE
+        parts.append(f"#define THRESHOLD ({threshold})\n")
+        if self.needs("lit"):
+            parts.append(f"#define EPSILON_AT_HIT ({'u_epsilon * path' if r.relative_epsilon else 'u_epsilon'})\n")
+        return parts
+
+    def march(self) -> str:
+        return MARCH_RELAXED if self.scene.render.relaxation != 1.0 else MARCH
+
+    def shadow_parts(self) -> list[str]:
+        if not self.has_shadows:
+            return []
+        return [HARD_SHADOW if self.scene.render.shadows == "hard" else SOFT_SHADOW]
+
+    def hit_and_miss(self, lit_colour: str) -> tuple[str, str]:
+        """The colour expressions of a hit and of a miss (render._hit_colour)."""
+        shading = self.scene.render.shading
+        hit = lit_colour if shading == "lit" else HIT_COLOURS[shading]
+        return hit, (HIT_COLOURS["steps"] if shading == "steps" else "u_background")
+
+    # --- the whole shader ----------------------------------------------------------
+    def source(self) -> str:
+        parts = [HEADER_DOUBLE if self.double else HEADER_SINGLE, UNIFORMS, *self.settings(), COMMON]
+        parts += self.tree.helpers()
+        sdf = self.tree.scene_sdf(self.root)
+        material = self.tree.scene_material(self.root) if self.needs("material") else ""
+        parts += self.tree.functions
+        parts.append(sdf)
+        if material:
+            parts += [self.material_constants(), material]
+        parts += [CAMERA, self.march()]
+        if self.needs("normal"):
+            parts.append(NORMAL)
+        if self.needs("shade_normal"):
+            parts.append(SHADE_NORMAL)
+        lit_colour = self.lit_parts(parts) if self.needs("lit") else ""
+        hit, miss = self.hit_and_miss(lit_colour)
+        parts.append(MAIN.replace("MISS_COLOUR", miss).replace("HIT_COLOUR", hit))
+        return "".join(parts)
+
+    # --- materials and lights as constants -----------------------------------------
+    def material_constants(self) -> str:
+        mats = self.scene.materials
+        count = len(mats)
+
+        def array(kind: str, name: str, values) -> str:
+            return f"const {kind} {name}[{count}] = {kind}[{count}]({', '.join(values)});\n"
+
+        n = self.lit.num
+        return (array("vec3r", "MAT_ALBEDO", [self.lit.vec(m.color) for m in mats])
+                + array("real", "MAT_AMBIENT", [n(m.ambient) for m in mats])
+                + array("real", "MAT_DIFFUSE", [n(m.diffuse) for m in mats])
+                + array("real", "MAT_SPECULAR", [n(m.specular) for m in mats])
+                + array("real", "MAT_SHININESS", [n(m.shininess) for m in mats])
+                + array("real", "MAT_REFLECTIVITY", [n(m.reflectivity) for m in mats]))
+
+    def light_block(self, k: int, light) -> str:
+        """One light of light.lit, unrolled; light.toward_light gives l and t_max."""
+        if light.type == "directional":
+            toward = self.lit.vec(tuple(-c for c in light.direction))
+            find_l = f"        vec3r l = {toward};\n        real t_max = u_max_distance;\n"
+        else:
+            find_l = (f"        vec3r offset = {self.lit.vec(light.position)} - p;\n"
+                      "        real t_max = length(offset);\n"
+                      "        vec3r l = t_max == 0.0 ? vec3r(0.0) : offset / t_max;\n")
+        shadow = "shadow(origin, l, t_max, delta)" if self.has_shadows else "1.0"
+        return (f"    {{  // light {k}: {light.type}\n{find_l}"
+                "        real n_dot_l = dot(n, l);\n"
+                "        if (n_dot_l > 0.0) {\n"
+                f"            real s = {shadow};\n"
+                "            real spec = MAT_SPECULAR[m] > 0.0 ? "
+                "MAT_SPECULAR[m] * blinn_phong(n, l, v, MAT_SHININESS[m]) : 0.0;\n"
+                f"            real w = s * {self.lit.num(light.intensity)};\n"
+                f"            colour += w * {self.lit.vec(light.color)} * "
+                "(MAT_DIFFUSE[m] * albedo * n_dot_l + spec);\n"
+                "        }\n    }\n")
+
+    def lit_parts(self, parts: list[str]) -> str:
+        parts += self.shadow_parts()
+        if self.has_specular:
+            parts.append(POW_DOUBLE if self.double else POW_SINGLE)
+            parts.append(BLINN_PHONG)
+        else:
+            parts.append("real blinn_phong(vec3r n, vec3r l, vec3r v, real shininess) { return real(0.0); }\n")
+        blocks = "".join(self.light_block(k, light) for k, light in enumerate(self.scene.lights))
+        parts.append(
+            "vec3r lit(vec3r p, vec3r n, vec3r v, int m, real delta) {  // light.lit\n"
+            "    vec3r albedo = MAT_ALBEDO[m];\n"
+            "    vec3r colour = MAT_AMBIENT[m] * albedo;\n"
+            + ("    vec3r origin = p + delta * n;\n" if self.has_shadows else "")
+            + blocks + "    return colour;\n}\n")
+        parts.append(SURFACE)
+        if self.has_mirrors:
+            parts.append(MIRRORS)
+            return "follow_mirrors(o, d, hit.t)"
+        parts.append(LIT_SURFACE)
+        return "lit_surface(p, d, hit.t)"
+
+
+def generate(scene: Scene, precision: str = "single", generator: type[Generator] = Generator) -> str:
+    """The fragment shader for a scene (``generator``: a variant of the assembly)."""
+    return generator(scene, precision).source()
