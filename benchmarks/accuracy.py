@@ -19,13 +19,13 @@ sys.path.insert(0, str(ROOT))
 
 from reference_speed import machine  # noqa: E402
 
-from raymarch_core import gl  # noqa: E402
+from raymarch_core.checks.compare import compare_frames  # noqa: E402
+from raymarch_core.checks.stress import ENGINES  # noqa: E402
+from raymarch_core.checks.study import DEFAULT_KNOBS, markdown, plot, relaxation_summary, sweep, write_csv  # noqa: E402
 from raymarch_core.cli import lesson_scenes, parse_size  # noqa: E402
-from raymarch_core.compare import compare_frames  # noqa: E402
+from raymarch_core.engines import gl  # noqa: E402
 from raymarch_core.render import render  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
-from raymarch_core.stress import ENGINES  # noqa: E402
-from raymarch_core.study import DEFAULT_KNOBS, markdown, plot, relaxation_summary, sweep, write_csv  # noqa: E402
 
 STUDIED = ["lesson1/sphere_mask", "lesson2/primitives", "lesson3/shadows", "lesson4/mirrors",
            "lesson5/sphere_difference_cube"]
@@ -91,13 +91,13 @@ def main() -> None:
 HEADER = """# Accuracy: error against run time
 
 Made by `python benchmarks/accuracy.py` (images {size}; machine: {machine}; gl on {gl}).
-It runs `raymarch study` (see `raymarch_core/study.py`) on one scene of each lesson:
+It runs `raymarch study` (see `raymarch_core/checks/study.py`) on one scene of each lesson:
 each knob is varied alone from the scene's own settings, and every setting is rendered
 by the reference (float64), gl float32 and gl float64. The knobs and their values:
 
 {knobs}
 
-The errors are against the analytic ray caster (`raymarch_core/analytic.py`, which
+The errors are against the analytic ray caster (`raymarch_core/checks/analytic.py`, which
 shares no distance function with the marcher): depth |Z - t_true| on pixels both hit
 (mean, 95th percentile, max), hit/miss disagreement, and the normal's angle error
 (from a render with shading "normals"); and against a converged render (the

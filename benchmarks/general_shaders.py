@@ -5,14 +5,14 @@ compiled in and picked at run time:
 * ``Branching``: by uniforms, with ``if``s;
 * ``Eager``: every stage computed on every hit, then one kept.
 
-Each is a variant of raymarch_core.glsl.Generator that answers its questions otherwise;
+Each is a variant of raymarch_core.engines.glsl.Generator that answers its questions otherwise;
 neither is part of the product, so they live here.
 """
 
 from __future__ import annotations
 
-from raymarch_core.glsl import Generator
-from raymarch_core.glsl.templates import HARD_SHADOW, HIT_COLOURS, MARCH_RELAXED, SOFT_SHADOW
+from raymarch_core.engines.glsl import Generator
+from raymarch_core.engines.glsl.templates import HARD_SHADOW, HIT_COLOURS, MARCH_RELAXED, SOFT_SHADOW
 
 GENERAL_UNIFORMS = """
 uniform int u_shading;      // 0 mask, 1 depth, 2 steps, 3 flat, 4 normals, 5 lit

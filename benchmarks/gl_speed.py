@@ -24,7 +24,7 @@ sys.path.insert(0, str(ROOT))
 from general_shaders import Branching, Eager  # noqa: E402
 from reference_speed import machine  # noqa: E402
 
-from raymarch_core import gl  # noqa: E402
+from raymarch_core.engines import gl  # noqa: E402
 from raymarch_core.paths import lesson_scenes  # noqa: E402
 from raymarch_core.render import render  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402

@@ -8,8 +8,10 @@ own ``raymarch_core`` is used.
 """
 
 try:  # the built extension: raymarch_core vendored next to this file
-    from .raymarch_core import camera, compile, mesh, scene, schema, vec
+    from .raymarch_core import camera, compile, scene, schema, vec
+    from .raymarch_core.engines import mesh
 except ImportError:  # a checkout of the repository
-    from raymarch_core import camera, compile, mesh, scene, schema, vec
+    from raymarch_core import camera, compile, scene, schema, vec
+    from raymarch_core.engines import mesh
 
 __all__ = ["camera", "compile", "mesh", "scene", "schema", "vec"]

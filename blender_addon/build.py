@@ -5,7 +5,7 @@ What maps to what (Blender is Z-up; the scene is Y-up):
 * **Axes.** Every object's matrix turns the scene's Y-up frame into Blender's Z-up
   one: (x, y, z) -> (x, -z, y), a quarter turn about X.  Mesh data stays in scene
   coordinates, so the scene's own SDF can be evaluated at its vertices.
-* **Meshes.** One object per top-level node, built by manifold3d (raymarch_core/mesh.py),
+* **Meshes.** One object per top-level node, built by manifold3d (raymarch_core/engines/mesh.py),
   or, with ``booleans`` = "MANIFOLD" or "EXACT", from one mesh per primitive combined
   by Blender's Boolean modifier with that solver (smooth CSG is always a level set).
   A CSG result that is empty (two disjoint spheres intersected) becomes an empty mesh

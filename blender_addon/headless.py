@@ -42,12 +42,14 @@ def main(argv: list[str] | None = None) -> int:
     for target, suffix in ((args.output, ".blend"), (args.render, ".png")):
         if target and (Path(target).suffix.lower() != suffix or not Path(target).parent.is_dir()):
             return error(f"{target}: expected a {suffix} file in an existing folder")
+    from raymarch_core.commands.common import UsageError, parse_size
+
     size = None
     if args.size:
-        w, _, h = args.size.lower().partition("x")
-        if not (w.isdigit() and h.isdigit() and int(w) > 0 and int(h) > 0):
-            return error(f"--size {args.size}: expected WIDTHxHEIGHT")
-        size = int(w), int(h)
+        try:
+            size = parse_size(args.size)
+        except UsageError as err:
+            return error(str(err))
     try:
         return build_and_render(args, size)
     except KeyboardInterrupt:
@@ -156,14 +158,11 @@ def render_light_by_light(bl_scene, lights, path: str) -> None:
 
 
 def save(path: str, write) -> None:
-    target = Path(path)
-    temporary = target.with_name(f".{target.stem}.partial-{os.getpid()}{target.suffix}")
-    try:
+    """Write through ``write(temporary_path)``, then rename into place (files.atomic_path)."""
+    from raymarch_core.files import atomic_path
+
+    with atomic_path(path) as temporary:
         write(str(temporary))
-        os.replace(temporary, target)
-    finally:
-        if temporary.exists():
-            temporary.unlink()
 
 
 if __name__ == "__main__":

@@ -71,8 +71,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def run_command(args: argparse.Namespace) -> int:
     """Run one parsed command; every failure becomes one line on stderr and an exit code."""
+    from .engines.gl import GLLimitError
     from .files import OutputError, kept_summary
-    from .gl import GLLimitError
     from .image import ImageError
     from .render import WorkerError
 
@@ -88,7 +88,7 @@ def run_command(args: argparse.Namespace) -> int:
         print(f"\nraymarch: interrupted; {kept_summary()}", file=sys.stderr)
         return INTERRUPTED
     except RuntimeError as err:
-        from .gl import GLUnavailableError, ShaderError
+        from .engines.gl import GLUnavailableError, ShaderError
 
         if isinstance(err, GLUnavailableError):
             error(str(err))
@@ -144,7 +144,7 @@ def build_parser() -> argparse.ArgumentParser:
     compare = sub.add_parser("compare", help="render with reference and gl and compare them",
                              description="Render SCENE with both engines at the same size, print the errors "
                                          "and timings, and write reference.png, gl.png and diff.png. Exits 1 "
-                                         "when over the tolerance (see raymarch_core/compare.py).")
+                                         "when over the tolerance (see raymarch_core/checks/compare.py).")
     compare.add_argument("scene", help="scene file (.toml)")
     compare.add_argument("-o", "--out", default=None, help="folder for the images (default: out/compare/SCENE)")
     compare.add_argument("--against", choices=("gl", "mesh", "blender"), default="gl",

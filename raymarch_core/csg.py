@@ -224,7 +224,7 @@ class Operator(Node):
     def spans(self, o, d, children: list, obj: int) -> list:
         if self.smooth > 0.0:
             raise NoGroundTruth(f"smooth {self.type_name} (smooth = {self.smooth:g}) has no exact intersection")
-        from . import analytic
+        from .checks import analytic
 
         result = children[0]
         for part in children[1:]:

@@ -24,7 +24,6 @@ import multiprocessing.connection
 import os
 import signal
 import sys
-import threading
 import traceback
 from array import array
 from collections.abc import Callable, Iterator
@@ -255,7 +254,7 @@ def _pool(scene: Scene, bands: list[tuple[int, int]], workers: int) -> Iterator[
     context = multiprocessing.get_context(method)
     processes, idle = [], []
     try:
-        with _signals_ignored():  # a Ctrl-C while the workers start would reach them before they ignore it
+        with _signals_held():
             for _ in range(workers):
                 mine, theirs = context.Pipe()
                 process = context.Process(target=_work, args=(scene, theirs), daemon=True)
@@ -336,6 +335,8 @@ def _quiet_signals() -> None:
     ends the process, and so does the parent's death (Linux), so no orphan goes on computing."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):  # the parent held them while it started us
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
     if sys.platform.startswith("linux"):
         try:
             import ctypes
@@ -347,12 +348,17 @@ def _quiet_signals() -> None:
 
 
 @contextlib.contextmanager
-def _signals_ignored() -> Iterator[None]:
-    if threading.current_thread() is not threading.main_thread():
+def _signals_held() -> Iterator[None]:
+    """Hold Ctrl-C and SIGTERM while the workers start: one that came now would reach a worker
+    before it ignores it, or be lost.  Held (blocked), it waits; a worker starts with it
+    blocked, sets its own handling and only then lets signals in, and the parent gets a
+    held one as soon as the workers are started."""
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
         yield
         return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    held = {signal.SIGINT, signal.SIGTERM}
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)

@@ -41,3 +41,15 @@ def scene_file(tmp_path: Path):
         return path
 
     return write
+
+
+@pytest.fixture(params=("reference", "gl-single", "gl-double"))
+def engine(request) -> str:
+    """Each marching engine of the registry (raymarch_core/engines/registry.py), Mitsuba-variant
+    style; one this machine cannot run is skipped with its reason (CI has them all)."""
+    from raymarch_core.engines.registry import ENGINES
+
+    reason = ENGINES[request.param].missing()
+    if reason:
+        pytest.skip(reason)
+    return request.param

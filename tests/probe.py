@@ -8,10 +8,10 @@ face point by point (tests/test_registry.py).
 from __future__ import annotations
 
 from raymarch_core.compile import scene_root
-from raymarch_core.gl import context, program
-from raymarch_core.glsl import Literals
-from raymarch_core.glsl.templates import HEADER_SINGLE
-from raymarch_core.glsl.tree import TreeWriter
+from raymarch_core.engines.gl import context, program
+from raymarch_core.engines.glsl import Literals
+from raymarch_core.engines.glsl.templates import HEADER_SINGLE
+from raymarch_core.engines.glsl.tree import TreeWriter
 from raymarch_core.scene import Scene
 
 

@@ -8,7 +8,7 @@ import random
 import pytest
 from registry import registry_nodes
 
-from raymarch_core.analytic import NoGroundTruth, first_hit, real_roots, spans_of
+from raymarch_core.checks.analytic import NoGroundTruth, first_hit, real_roots, spans_of
 from raymarch_core.compile import compile_distance
 from raymarch_core.csg import Union
 from raymarch_core.scene import Scene, loads_scene

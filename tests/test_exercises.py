@@ -6,7 +6,7 @@ import pytest
 from conftest import ROOT
 
 from raymarch_core.cli import main
-from raymarch_core.lessons import LESSONS
+from raymarch_core.course.lessons import LESSONS
 
 SOLUTIONS = {n: (ROOT / "lessons" / lesson.folder / "solution.py").read_text()
              for n, lesson in enumerate(LESSONS, start=1)}

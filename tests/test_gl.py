@@ -10,21 +10,21 @@ import sys
 import pytest
 from conftest import ROOT, SCENES
 
+from raymarch_core.checks.compare import compare_frames
 from raymarch_core.cli import main
-from raymarch_core.compare import compare_frames
-from raymarch_core.glsl import generate
+from raymarch_core.engines.glsl import generate
 from raymarch_core.image import read_image
 from raymarch_core.render import render
 from raymarch_core.scene import load_scene, loads_scene
 
-gl = pytest.importorskip("raymarch_core.gl")
+gl = pytest.importorskip("raymarch_core.engines.gl")
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from general_shaders import VARIANTS  # noqa: E402 - the benchmarks' baselines
 
 
 def parity_scenes():
     """Every scene, but the stress cases built to be beyond float32 (see stress.CASES)."""
-    from raymarch_core.stress import CASES
+    from raymarch_core.checks.stress import CASES
 
     beyond = {f"{c.name}.toml" for c in CASES if not c.float32_parity}
     return [p for p in sorted(SCENES.rglob("*.toml")) if not (p.parent.name == "stress" and p.name in beyond)]

@@ -165,7 +165,7 @@ def test_deep_inline_and_deep_csg_are_refused_without_recursion():
 
 
 def test_a_wide_union_and_many_objects_within_the_limits_render_in_both_engines():
-    from raymarch_core import gl
+    from raymarch_core.engines import gl
 
     wide = HEAD + '[[objects]]\ntype = "union"\n' + SPHERE.replace("[[objects]]", "[[objects.children]]") * 300
     many = HEAD + SPHERE * 999

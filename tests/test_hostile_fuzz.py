@@ -136,7 +136,7 @@ def renders_small(scene: Scene, gl_ok: bool) -> None:
     frame = render(small, workers=1)
     assert len(frame.data) == 4 * 3 * 6
     if gl_ok:
-        from raymarch_core import gl
+        from raymarch_core.engines import gl
 
         gl.render_gl(small, "single")
         gl.forget_programs()
@@ -145,7 +145,7 @@ def renders_small(scene: Scene, gl_ok: bool) -> None:
 @pytest.mark.parametrize("chunk", range(CHUNKS))
 def test_mutated_real_scenes(chunk: int) -> None:
     try:
-        from raymarch_core.gl import context
+        from raymarch_core.engines.gl import context
 
         context()
         gl_ok = True

@@ -8,8 +8,9 @@ import sys
 
 from conftest import ROOT
 
-MARCHER = ["vec", "schema", "nodes", "sdf", "transform", "csg", "camera", "march", "light", "reflect",
-           "scene", "compile", "render", "progress", "cli", "mesh", "analytic", "__init__"]
+MARCHER = ["vec", "schema", "limits", "nodes", "sdf", "transform", "csg", "camera", "march", "light", "reflect",
+           "scene", "compile", "render", "progress", "cli", "files", "paths", "engines/mesh", "engines/registry",
+           "checks/analytic", "commands/common", "__init__"]
 
 
 def module_level(tree: ast.Module):

@@ -27,8 +27,8 @@ def csg_scenes():
 @pytest.mark.parametrize("path", csg_scenes(), ids=lambda p: f"{p.parent.name}/{p.stem}")
 def test_mesh_silhouette_matches_the_marched_hit_mask(path):
     manifold3d = pytest.importorskip("manifold3d")
-    from raymarch_core.mesh import build_scene
-    from raymarch_core.meshcheck import compare_mesh, mesh_depth
+    from raymarch_core.checks.meshcheck import compare_mesh, mesh_depth
+    from raymarch_core.engines.mesh import build_scene
 
     scene = load_scene(path).with_render(width=160, height=120)
     result, _ = compare_mesh(render(scene), mesh_depth(scene, build_scene(scene, manifold3d)),
@@ -79,7 +79,7 @@ def test_build_step_produces_the_extension_zip(tmp_path):
     manifest = tomllib.loads((ADDON / "blender_manifest.toml").read_text())
     assert "blender_manifest.toml" in names and "__init__.py" in names
     assert {w.removeprefix("./") for w in manifest["wheels"]} <= names
-    assert {"raymarch_core/scene.py", "raymarch_core/sdf.py", "raymarch_core/mesh.py"} <= names
+    assert {"raymarch_core/scene.py", "raymarch_core/sdf.py", "raymarch_core/engines/mesh.py"} <= names
     assert not any("__pycache__" in n for n in names)
 
 
@@ -115,7 +115,7 @@ def test_a_failed_manifold_names_the_node():
     import numpy as np
 
     from raymarch_core.csg import Union
-    from raymarch_core.mesh import MeshError, build_scene
+    from raymarch_core.engines.mesh import MeshError, build_scene
     from raymarch_core.scene import Scene
     from raymarch_core.sdf import Sphere
 

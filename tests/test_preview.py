@@ -98,7 +98,7 @@ class Window:
 
 
 def headless(scene) -> object:
-    from raymarch_core.gl import render_gl
+    from raymarch_core.engines.gl import render_gl
 
     frame = render_gl(scene.with_render(width=SIZE[0], height=SIZE[1]))
     return srgb_encode(frame_array(frame)[..., :3]).astype(int)
@@ -173,7 +173,7 @@ def test_preview_window_keys_mouse_reload_and_saved_view(display, tmp_path):
 
 
 def test_every_key_in_the_help_is_handled():
-    from raymarch_core import preview
+    from raymarch_core.course import preview
 
     source = Path(preview.__file__).read_text()
     for key in ("S", "B", "N", "X", "F", "R", "P", "W", "H", "ESCAPE"):

@@ -11,10 +11,10 @@ import throwaway
 from probe import evaluate_sdf
 from registry import load_node, registry_nodes
 
-from raymarch_core.analytic import NoGroundTruth, ground_truth
-from raymarch_core.compare import compare_frames
+from raymarch_core.checks.analytic import NoGroundTruth, ground_truth
+from raymarch_core.checks.compare import compare_frames
 from raymarch_core.compile import compile_distance, compile_sample
-from raymarch_core.engines import render
+from raymarch_core.engines.registry import render
 from raymarch_core.nodes import NODE_TYPES
 from raymarch_core.render import view_of
 from raymarch_core.scene import loads_scene
@@ -141,7 +141,7 @@ def test_the_analytic_face_agrees_or_refuses_cleanly(node_id):
 @pytest.mark.parametrize("node_id", IDS)
 def test_the_mesh_face_lies_on_the_zero_set(node_id):
     manifold3d = pytest.importorskip("manifold3d")
-    from raymarch_core.mesh import DEFAULT_TOLERANCE, build_scene
+    from raymarch_core.engines.mesh import DEFAULT_TOLERANCE, build_scene
 
     scene = scene_of(node_toml(node_id))
     solid = build_scene(scene, manifold3d)[0]
@@ -194,7 +194,7 @@ def test_throwaway_nodes_render_in_both_engines_within_the_parity_rule(body, sha
 @pytest.mark.parametrize("body", ["CAPSULE", "ROUNDED"])
 def test_throwaway_nodes_get_a_mesh(body):
     manifold3d = pytest.importorskip("manifold3d")
-    from raymarch_core.mesh import build_scene
+    from raymarch_core.engines.mesh import build_scene
 
     with throwaway.registered():
         scene = scene_of(getattr(throwaway, body))

@@ -194,10 +194,12 @@ radius = 1.0
     assert frame.channel("Z") == [0.0] * 48
 
 
-def test_every_lesson_scene_renders_finite_pixels():
+def test_every_lesson_scene_renders_finite_pixels(engine):
+    from raymarch_core.engines.registry import render as render_with
+
     for path in sorted(SCENES.glob("lesson*/*.toml")):
         scene = load_scene(path).with_render(width=12, height=9)
-        frame = render(scene, workers=1)
+        frame = render_with(scene, engine, workers=1)
         for k, v in enumerate(frame.data):
             assert math.isfinite(v) or (k % 6 == 4 and v == math.inf), path
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from raymarch_core.checks.stress import CASES, ENGINES, STRESS_DIR, run_case
 from raymarch_core.cli import main
-from raymarch_core.stress import CASES, ENGINES, STRESS_DIR, run_case
 
 pytest.importorskip("moderngl")
 

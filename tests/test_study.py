@@ -13,13 +13,13 @@ import time
 import pytest
 from conftest import ROOT, SCENES
 
+from raymarch_core.checks.study import pareto
 from raymarch_core.cli import main
 from raymarch_core.compile import compile_distance
 from raymarch_core.march import HIT, march, march_relaxed
 from raymarch_core.render import render
 from raymarch_core.scene import load_scene
 from raymarch_core.sdf import Plane, Sphere
-from raymarch_core.study import pareto
 
 pytest.importorskip("moderngl")
 
@@ -104,7 +104,7 @@ def test_relaxation_saves_steps_along_a_grazing_plane():
 
 
 def test_relaxation_on_a_lesson_scene_keeps_the_image_and_saves_steps():
-    from raymarch_core.compare import compare_frames
+    from raymarch_core.checks.compare import compare_frames
 
     scene = load_scene(SCENES / "lesson3" / "shadows.toml").with_render(width=48, height=36)
     plain = render(scene, workers=1)
@@ -115,8 +115,8 @@ def test_relaxation_on_a_lesson_scene_keeps_the_image_and_saves_steps():
 
 
 def test_gl_relaxation_mirrors_the_reference():
-    from raymarch_core.compare import compare_frames
-    from raymarch_core.gl import render_gl
+    from raymarch_core.checks.compare import compare_frames
+    from raymarch_core.engines.gl import render_gl
 
     scene = load_scene(SCENES / "lesson5" / "sphere_difference_cube.toml").with_render(width=48, height=36,
                                                                                          relaxation=1.5)

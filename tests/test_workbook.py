@@ -9,8 +9,8 @@ import subprocess
 import pytest
 
 from raymarch_core.cli import main
-from raymarch_core.lessons import LESSONS
-from raymarch_core.workbook import markdown
+from raymarch_core.course.lessons import LESSONS
+from raymarch_core.course.workbook import markdown
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",

@@ -34,7 +34,7 @@ ROOT = Path(__file__).resolve().parent.parent
 ADDON = ROOT / "blender_addon"
 CORE = ROOT / "raymarch_core"
 VENDORED = ["__init__", "vec", "limits", "schema", "nodes", "sdf", "transform", "csg", "camera", "scene", "compile",
-            "mesh"]
+            "engines/__init__", "engines/mesh"]
 """The modules the add-on needs; all standard library only (tests/test_imports.py checks)."""
 NOT_SHIPPED = {"headless.py", "README.md", "blender_manifest.toml"}
 """headless.py drives the bpy module from a checkout; it cannot run inside Blender."""
@@ -99,9 +99,10 @@ def stage(folder: Path, platforms: list[str]) -> None:
         target = folder / rel
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(path, target)
-    (folder / "raymarch_core").mkdir()
     for name in VENDORED:
-        shutil.copy2(CORE / f"{name}.py", folder / "raymarch_core" / f"{name}.py")
+        target = folder / "raymarch_core" / f"{name}.py"
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(CORE / f"{name}.py", target)
     (folder / "wheels").mkdir()
     wheels = []
     for platform in platforms:

@@ -15,7 +15,7 @@ def blender_python() -> Path:
 
     path = Path(os.environ.get("RAYMARCH_BLENDER_PYTHON", project_root() / ".venv-blender" / "bin" / "python"))
     if not path.exists():
-        from ..gl import GLUnavailableError
+        from ..engines.gl import GLUnavailableError
 
         raise GLUnavailableError(f"the Blender environment is missing ({path}): run `make blender-env`, or set "
                                  "RAYMARCH_BLENDER_PYTHON to a Python with bpy and manifold3d")
@@ -63,9 +63,9 @@ def blender_frame(scene):
     import manifold3d
     import numpy as np
 
+    from ..checks.meshcheck import mesh_frame
+    from ..engines.mesh import build_scene
     from ..image import read_image, srgb_decode
-    from ..mesh import build_scene
-    from ..meshcheck import mesh_frame
     from ..render import Frame
 
     source = Path(scene.source)

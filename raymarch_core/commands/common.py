@@ -91,7 +91,7 @@ def load(path: str, overrides: dict[str, Any] | None = None):
 def render_timed(scene, workers: int | None, progress: bool | None, label: str, engine: str = "reference"):
     """Render once with ``engine`` (the registry's, see engines.py); (frame, seconds).  A progress
     bar on stderr when it is a terminal (the reference reports its rows)."""
-    from ..engines import render
+    from ..engines.registry import render
     from ..progress import ProgressBar
 
     show = sys.stderr.isatty() if progress is None else progress
@@ -112,8 +112,8 @@ def engine_name(engine: str, precision: str = "single") -> str:
 
 def require(engine: str) -> None:
     """Refuse an engine this machine cannot run, with its reason (exit code 3)."""
-    from ..engines import engine as find
-    from ..gl import GLUnavailableError
+    from ..engines.gl import GLUnavailableError
+    from ..engines.registry import engine as find
 
     reason = find(engine).missing()
     if reason:
@@ -126,7 +126,7 @@ def printable_lines(text: str) -> str:
 
 
 def chosen_engines(args: argparse.Namespace) -> list[str]:
-    from ..engines import MARCHERS
+    from ..engines.registry import MARCHERS
 
     for engine in args.engines:
         if engine not in MARCHERS:

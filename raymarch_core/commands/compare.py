@@ -15,10 +15,10 @@ def run_compare_mesh(args: argparse.Namespace, scene, folder: Path) -> int:
     import manifold3d
     import numpy as np
 
-    from ..compare import heatmap
+    from ..checks.compare import heatmap
+    from ..checks.meshcheck import compare_mesh, mesh_depth
+    from ..engines.mesh import build_scene
     from ..image import frame_array, read_image, srgb_encode, write_pixels
-    from ..mesh import build_scene
-    from ..meshcheck import compare_mesh, mesh_depth
 
     start = time.perf_counter()
     solids = build_scene(scene, manifold3d)
@@ -42,7 +42,7 @@ def run_compare_mesh(args: argparse.Namespace, scene, folder: Path) -> int:
             return code
         blender_pixels = read_image(png)[0][..., :3].astype(np.uint8)
         panels.append(blender_pixels)
-        from ..lookcheck import compare_look
+        from ..checks.lookcheck import compare_look
 
         look = compare_look(scene, reference, panels[0], blender_pixels)
         print(look.report())
@@ -71,8 +71,8 @@ def compare_with_gl(scene, label: str, folder: Path, precision: str = "single", 
                     progress: bool | None = None, echo=print) -> bool:
     """Render ``scene`` with both engines, report the errors and timings through ``echo``, write
     reference.png, gl.png and diff.png into ``folder``; True when within the tolerance."""
-    from ..compare import compare_frames, write_comparison
-    from ..gl import renderer_name, time_gl
+    from ..checks.compare import compare_frames, write_comparison
+    from ..engines.gl import renderer_name, time_gl
 
     gl_frame, gl_seconds = time_gl(scene, precision, repeats=3)
     reference, reference_seconds = render_timed(scene, workers, progress, label=Path(label).name)

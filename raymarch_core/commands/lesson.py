@@ -10,15 +10,15 @@ from .compare import compare_with_gl
 
 
 def run_lesson(args: argparse.Namespace) -> int:
+    from ..course.lessons import LESSONS
     from ..files import check_output_dir
-    from ..lessons import LESSONS
 
     lesson = LESSONS[args.number - 1]
     size = parse_size(args.size)
     out = check_output_dir(args.out) / f"lesson{lesson.number}"
     if args.check is not None:
         return grade(lesson, Path(args.check) if args.check else lesson.path / "exercise.py", out)
-    from ..gl import context
+    from ..engines.gl import context
 
     context()  # no EGL: one message, before any scene
     print(f"Lesson {lesson.number}: {lesson.title} ({lesson.french}); read lessons/{lesson.folder}/README.md")
@@ -35,8 +35,8 @@ def run_lesson(args: argparse.Namespace) -> int:
 def grade(lesson, path: Path, out: Path) -> int:
     import numpy as np
 
+    from ..course.lessons import ExerciseError, check_scene, checks, learner_parts, load_exercise
     from ..image import frame_array, srgb_encode, write_pixels
-    from ..lessons import ExerciseError, check_scene, checks, learner_parts, load_exercise
     from ..render import render
 
     try:

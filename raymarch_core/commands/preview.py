@@ -12,8 +12,8 @@ from .common import load, parse_size
 def run_preview(args: argparse.Namespace) -> int:
     import os
 
+    from ..engines.gl import GLUnavailableError
     from ..files import check_output_dir
-    from ..gl import GLUnavailableError
 
     size = parse_size(args.size)
     load(args.scene)  # a missing or broken scene: its message and exit code 2, before any window
@@ -24,7 +24,7 @@ def run_preview(args: argparse.Namespace) -> int:
     if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise GLUnavailableError(no_display.format("DISPLAY is not set"))
     try:
-        from ..preview import run
+        from ..course.preview import run
     except ImportError as err:
         raise GLUnavailableError(f"the preview needs moderngl-window, pyglet and Pillow: pip install "
                                  f"'raymarch-workbook[preview]' ({err})") from None

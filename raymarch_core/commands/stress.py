@@ -8,22 +8,22 @@ from .common import FAILED, UsageError, chosen_engines, parse_size
 
 
 def run_stress(args: argparse.Namespace) -> int:
-    from ..stress import CASE_NAMES, CASES
+    from ..checks.stress import CASE_NAMES, CASES
 
     unknown = [c for c in args.cases if c not in CASE_NAMES]
     if unknown:
         raise UsageError(f"--case {unknown[0]}: expected one of {', '.join(CASE_NAMES)}")
     engines = chosen_engines(args)
     size = parse_size(args.size)
+    from ..checks.stress import run_case, table
     from ..files import check_output_dir, check_output_file, write_text
     from ..image import write_frame
-    from ..stress import run_case, table
 
     out = check_output_dir(args.out)
     if args.markdown:
         check_output_file(args.markdown, option="--markdown")
     if "gl-single" in engines or "gl-double" in engines:
-        from ..gl import context
+        from ..engines.gl import context
 
         context()  # no EGL: one message now, not one per case
     out.mkdir(parents=True, exist_ok=True)
@@ -45,7 +45,7 @@ def run_stress(args: argparse.Namespace) -> int:
     text = table(rows)
     write_text(out / "table.md", text + "\n")
     if args.markdown:
-        from ..gl import renderer_name
+        from ..engines.gl import renderer_name
 
         write_text(args.markdown, STABILITY_HEADER.format(size=args.size, gl=renderer_name()) + text + "\n")
     failed = [r for r in rows if not r.passed]
@@ -57,7 +57,7 @@ STABILITY_HEADER = """# Stability: stiff and extreme cases
 
 Made by `raymarch stress --markdown docs/STABILITY.md` (images {size}, gl on {gl}).
 Each case is a scene in `scenes/stress/` whose header says what it stresses and what
-its check asserts; the checks are in `raymarch_core/stress.py`, and the test suite
+its check asserts; the checks are in `raymarch_core/checks/stress.py`, and the test suite
 runs them all at 32x24. Columns: pixels with a NaN or an infinity (other than Z on a
 miss), the share of pixels whose hit or miss differs from the analytic ray caster,
 the largest |Z - t_true| on pixels both hit, the share of primary rays out of steps,

@@ -9,7 +9,7 @@ from .common import UsageError, chosen_engines, load, parse_size
 
 
 def run_study(args: argparse.Namespace) -> int:
-    from ..study import DEFAULT_KNOBS, StudyError, parse_knob
+    from ..checks.study import DEFAULT_KNOBS, StudyError, parse_knob
 
     try:
         knobs = dict(parse_knob(k) for k in args.knobs) if args.knobs else dict(DEFAULT_KNOBS)
@@ -24,10 +24,10 @@ def run_study(args: argparse.Namespace) -> int:
 
     out = check_output_dir(args.out, (args.scene,))
     if any(engine.startswith("gl") for engine in engines):
-        from ..gl import context
+        from ..engines.gl import context
 
         context()  # no EGL: one message now, not one per setting
-    from ..study import markdown, plot, relaxation_summary, sweep, write_csv
+    from ..checks.study import markdown, plot, relaxation_summary, sweep, write_csv
 
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "study.csv"

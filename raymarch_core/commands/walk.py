@@ -9,9 +9,9 @@ from .common import UsageError, lesson_scenes, load, parse_overrides, project_ro
 
 def run_default(args: argparse.Namespace) -> int:
     """The walk through the lessons, in order: each lesson's scenes rendered into out/."""
+    from ..course.lessons import LESSONS
     from ..files import check_output_dir
     from ..image import write_frame
-    from ..lessons import LESSONS
 
     out = check_output_dir(args.out)
     if not lesson_scenes():

@@ -10,9 +10,9 @@ from .compare import compare_with_gl
 
 
 def run_workbook(args: argparse.Namespace) -> int:
+    from ..course.workbook import build
+    from ..engines.gl import context
     from ..files import check_output_dir
-    from ..gl import context
-    from ..workbook import build
 
     parse_size(args.size)
     out = check_output_dir(args.out)

@@ -19,7 +19,7 @@ import blender_addon
 from blender_addon import build
 from raymarch_core.camera import make_view
 from raymarch_core.compile import compile_distance
-from raymarch_core.mesh import DEFAULT_TOLERANCE
+from raymarch_core.engines.mesh import DEFAULT_TOLERANCE
 from raymarch_core.scene import load_scene
 from raymarch_core.vec import dot, sub
 

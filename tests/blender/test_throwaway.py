@@ -11,7 +11,7 @@ from registry import registry_nodes
 
 from blender_addon import build
 from raymarch_core.compile import compile_distance
-from raymarch_core.mesh import DEFAULT_TOLERANCE
+from raymarch_core.engines.mesh import DEFAULT_TOLERANCE
 
 
 def build_text(tmp_path, body: str, booleans: str):

@@ -20,8 +20,8 @@ import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from .render import Frame
-from .scene import Scene
+from ..render import Frame
+from ..scene import Scene
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,7 @@ class Engine:
 
 
 def _reference(scene: Scene, workers: int | None = None, progress=None) -> Frame:
-    from .render import render as march
+    from ..render import render as march
 
     return march(scene, workers, progress)
 
@@ -70,14 +70,14 @@ def _mesh_missing() -> str | None:
 def _mesh(scene: Scene, workers: int | None = None, progress=None) -> Frame:
     import manifold3d
 
+    from ..checks.meshcheck import mesh_frame
     from .mesh import build_scene
-    from .meshcheck import mesh_frame
 
     return mesh_frame(scene, build_scene(scene, manifold3d))
 
 
 def _blender_missing() -> str | None:
-    from .commands.blender import blender_python
+    from ..commands.blender import blender_python
 
     try:
         blender_python()
@@ -87,7 +87,7 @@ def _blender_missing() -> str | None:
 
 
 def _blender(scene: Scene, workers: int | None = None, progress=None) -> Frame:
-    from .commands.blender import blender_frame
+    from ..commands.blender import blender_frame
 
     return blender_frame(scene)
 

@@ -32,8 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .image import frame_array, srgb_encode, write_pixels
-from .render import Frame
+from ..image import frame_array, srgb_encode, write_pixels
+from ..render import Frame
 
 TOLERANCE = 1.0 / 255.0
 PASS_FRACTION = 0.999

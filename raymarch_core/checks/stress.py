@@ -21,15 +21,15 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..engines.registry import MARCHERS
+from ..engines.registry import render as render_engine
+from ..image import frame_array
+from ..paths import STRESS
+from ..render import Frame, view_of
+from ..scene import Scene, load_scene
+from ..sdf import Torus
 from .analytic import NoGroundTruth, ground_truth
 from .compare import compare_frames
-from .engines import MARCHERS
-from .engines import render as render_engine
-from .image import frame_array
-from .paths import STRESS
-from .render import Frame, view_of
-from .scene import Scene, load_scene
-from .sdf import Torus
 
 STRESS_DIR = STRESS
 ENGINES = MARCHERS

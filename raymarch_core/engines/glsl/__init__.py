@@ -25,8 +25,8 @@ GL_ARB_gpu_shader_fp64) and double literals, for verification against float64.
 
 from __future__ import annotations
 
-from ..compile import scene_root, used_materials
-from ..scene import Scene
+from ...compile import scene_root, used_materials
+from ...scene import Scene
 from .templates import (
     BLINN_PHONG,
     CAMERA,

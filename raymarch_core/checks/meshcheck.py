@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .image import frame_array
-from .render import Frame, view_of
-from .scene import Scene
+from ..image import frame_array
+from ..render import Frame, view_of
+from ..scene import Scene
 
 
 def mesh_depth(scene: Scene, solids: list) -> np.ndarray:
@@ -82,7 +82,7 @@ def mesh_frame(scene: Scene, solids: list):
     cast's t, steps 0."""
     from array import array
 
-    from .render import Frame
+    from ..render import Frame
 
     depth = mesh_depth(scene, solids)
     data = array("d")

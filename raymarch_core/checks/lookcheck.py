@@ -20,12 +20,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .compile import compile_distance, compile_material, scene_root
-from .image import frame_array
-from .light import blinn_phong as blinn_phong_term
-from .light import estimate_normal, hard_shadow, soft_shadow, surface_offset, toward_light
-from .render import Frame, view_of
-from .scene import Scene
+from ..compile import compile_distance, compile_material, scene_root
+from ..image import frame_array
+from ..light import blinn_phong as blinn_phong_term
+from ..light import estimate_normal, hard_shadow, soft_shadow, surface_offset, toward_light
+from ..render import Frame, view_of
+from ..scene import Scene
 
 OVER = 8
 SOURCES = ("out of steps", "mirror", "highlight", "penumbra", "shadow edge", "other")

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..nodes import Node
-from ..scene import Scene
-from ..transform import glsl_local
+from ...nodes import Node
+from ...scene import Scene
+from ...transform import glsl_local
 
 
 @dataclass(frozen=True)

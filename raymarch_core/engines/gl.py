@@ -14,10 +14,10 @@ import time
 from array import array
 from functools import lru_cache
 
+from ..render import Frame, view_of
+from ..scene import Scene
+from ..vec import length, sub
 from .glsl import VERTEX_SHADER, Generator, generate
-from .render import Frame, view_of
-from .scene import Scene
-from .vec import length, sub
 
 FP64 = "GL_ARB_gpu_shader_fp64"
 SYSTEM_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri"

@@ -127,7 +127,7 @@ def page(title: str, body: str, nav: str) -> str:
 
 def build(out: Path, size: str = "160x120", render=None) -> list[Path]:
     """Write the workbook into ``out``; ``render(scene_path, folder)`` makes a scene's pictures."""
-    from .files import write_text
+    from ..files import write_text
     from .lessons import what_goes_wrong
 
     out.mkdir(parents=True, exist_ok=True)

@@ -30,11 +30,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..image import frame_array
+from ..render import view_of
+from ..scene import RENDER_KEYS, Scene
+from ..schema import KeyPathError
 from .analytic import NoGroundTruth, ground_truth
-from .image import frame_array
-from .render import view_of
-from .scene import RENDER_KEYS, Scene
-from .schema import KeyPathError
 from .stress import ENGINES, render_with
 
 DEFAULT_KNOBS: dict[str, list] = {
@@ -168,7 +168,7 @@ def sweep(scene: Scene, knobs: dict[str, list], engines: list[str], repeats: int
 def write_csv(rows: Iterator[dict], path: Path, progress: Callable[[dict], None] | None = None) -> list[dict]:
     """Append rows to the CSV as they come (flushed each time); returns them.  The CSV is
     meant to survive an interrupt: it holds every setting measured so far."""
-    from .files import record
+    from ..files import record
 
     done = []
     with path.open("w", newline="") as handle:
@@ -227,7 +227,7 @@ def plot(rows: list[dict], path: Path, title: str) -> None:
     ax.set_title(title)
     ax.legend(fontsize=6, ncol=3, loc="upper right")
     fig.tight_layout()
-    from .files import atomic_path
+    from ..files import atomic_path
 
     with atomic_path(path) as temporary:
         fig.savefig(temporary, format=path.suffix.lstrip(".") or "png")

@@ -19,11 +19,11 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from .compile import compile_distance
-from .nodes import Node
-from .scene import Scene
-from .transform import placed
-from .vec import length, sub
+from ..compile import compile_distance
+from ..nodes import Node
+from ..scene import Scene
+from ..transform import placed
+from ..vec import length, sub
 
 DEFAULT_TOLERANCE = 1e-4
 """Relative to the camera's distance from its target."""

@@ -28,11 +28,11 @@ from pathlib import Path
 import moderngl
 import moderngl_window as mglw
 
-from .gl import program, set_uniforms
-from .glsl import generate
-from .scene import SHADINGS, SHADOWS, Scene, load_scene
-from .schema import SceneError
-from .vec import add, length, scale, sub
+from ..engines.gl import program, set_uniforms
+from ..engines.glsl import generate
+from ..scene import SHADINGS, SHADOWS, Scene, load_scene
+from ..schema import SceneError
+from ..vec import add, length, scale, sub
 
 HELP = __doc__.split("Keys:")[1].split("The scene renders")[0].strip("\n").splitlines()
 
@@ -247,7 +247,7 @@ class Preview(mglw.WindowConfig):
     def screenshot(self) -> None:
         import numpy as np
 
-        from .image import write_pixels
+        from ..image import write_pixels
 
         width, height = self.wnd.buffer_size
 

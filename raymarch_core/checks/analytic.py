@@ -29,14 +29,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from .camera import View
-from .nodes import Node, NoGroundTruth  # noqa: F401 - raised by the nodes, caught by stress and study
-from .scene import Scene
-from .transform import local_ray, world_normal
-from .vec import Vec3, dot
+from ..camera import View
+from ..nodes import Node, NoGroundTruth  # noqa: F401 - raised by the nodes, caught by stress and study
+from ..scene import Scene
+from ..transform import local_ray, world_normal
+from ..vec import Vec3, dot
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .sdf import Box, Plane, Sphere, Torus
+    from ..sdf import Box, Plane, Sphere, Torus
 
 INF = math.inf
 

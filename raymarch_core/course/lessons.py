@@ -18,13 +18,13 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from types import ModuleType
 
-from . import csg, light, march, reflect
-from .compile import compile_distance
-from .image import frame_array, srgb_encode, write_pixels
-from .paths import ROOT as PROJECT_ROOT
-from .render import Parts, render
-from .scene import Scene, load_scene
-from .sdf import Box, Sphere
+from .. import csg, light, march, reflect
+from ..compile import compile_distance
+from ..image import frame_array, srgb_encode, write_pixels
+from ..paths import ROOT as PROJECT_ROOT
+from ..render import Parts, render
+from ..scene import Scene, load_scene
+from ..sdf import Box, Sphere
 
 ROOT = PROJECT_ROOT
 

@@ -1,0 +1,1 @@
+"""The course tools: the lessons' catalogue and graders, the HTML workbook, the live preview."""
