@@ -50,10 +50,12 @@ def main() -> int:
     scene = load_scene(args.scene).with_render(width=w, height=h)
     draw = gl.frame_time(scene, repeats=3)
     frame = gl.render_gl(scene)
+    encode = float("inf")
     with tempfile.TemporaryDirectory() as scratch:
-        start = time.perf_counter()
-        write_frame(frame, Path(scratch) / "a.png")
-        encode = time.perf_counter() - start
+        for _ in range(3):  # the best of three: the first pays for loading OpenImageIO
+            start = time.perf_counter()
+            write_frame(frame, Path(scratch) / "a.png")
+            encode = min(encode, time.perf_counter() - start)
     print(f"{Path(args.scene).name} at {args.size} on {gl.renderer_name()}")
     print(f"GPU draw {draw:.3f} s, PNG encode {encode:.3f} s: together {draw + encode:.3f} s")
     for label, checkout in (("before", args.before), ("after", str(ROOT))):

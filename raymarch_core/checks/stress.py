@@ -27,7 +27,6 @@ from ..image import frame_array
 from ..paths import STRESS
 from ..render import Frame, view_of
 from ..scene import Scene, load_scene
-from ..sdf import Torus
 from .analytic import NoGroundTruth, ground_truth
 from .compare import compare_frames
 
@@ -193,7 +192,8 @@ def check_inside(run: Run) -> Result:
 
 def check_implicit_torus(run: Run) -> Result:
     exact = Scene(run.scene.camera, run.scene.render, run.scene.lights, run.scene.materials,
-                  tuple(replace(o, formula="exact") if isinstance(o, Torus) else o for o in run.scene.objects))
+                  tuple(replace(o, formula="exact") if getattr(o, "formula", "") == "implicit" else o
+                        for o in run.scene.objects))
     return both(images_match(run.again(exact), run.frame, "against the exact torus"),
                 hits_match(run))
 

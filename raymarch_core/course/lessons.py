@@ -210,7 +210,7 @@ def learner_parts(lesson: int, ex: ModuleType, scene: Scene) -> Parts:
     if lesson == 2:
         union = scene.objects[0]
         (a, b) = union.children
-        sphere, box = (a, b) if isinstance(a, Sphere) else (b, a)
+        sphere, box = (a, b) if a.type_name == "sphere" else (b, a)  # the check scene: a sphere and a box
         return Parts(sdf=lambda x, y, z: min(ex.sdf_sphere((x, y, z), sphere.center, sphere.radius),
                                              ex.sdf_box((x, y, z), box.center, box.half_size)))
     if lesson == 3:

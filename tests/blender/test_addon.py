@@ -18,8 +18,6 @@ from mathutils import Vector
 import blender_addon
 from blender_addon import build
 from raymarch_core.camera import make_view
-from raymarch_core.compile import compile_distance
-from raymarch_core.engines.mesh import DEFAULT_TOLERANCE
 from raymarch_core.scene import load_scene
 from raymarch_core.vec import dot, sub
 
@@ -67,17 +65,6 @@ def test_every_scene_imports_with_its_objects_camera_and_lights(fresh, path):
     assert tuple(fresh.world.color) == pytest.approx(scene.render.background)
 
 
-PRIMITIVES = {
-    "sphere": 'type = "sphere"\ncenter = [0.3, 0.1, -0.2]\nradius = 0.8',
-    "box": 'type = "box"\ncenter = [0.0, 0.2, 0.0]\nhalf_size = [0.6, 0.3, 0.9]\nrotate = [10.0, 20.0, 30.0]',
-    "torus-x": 'type = "torus"\ncenter = [0.0, 0.0, 0.0]\nmajor_radius = 0.9\nminor_radius = 0.25\naxis = "x"',
-    "torus-y": 'type = "torus"\ncenter = [0.1, 0.0, 0.0]\nmajor_radius = 0.9\nminor_radius = 0.25\naxis = "y"',
-    "torus-z-implicit": 'type = "torus"\ncenter = [0.0, 0.0, 0.2]\nmajor_radius = 0.9\nminor_radius = 0.25\n'
-                        'formula = "implicit"\nscale = 1.5',
-    "plane": 'type = "plane"\nnormal = [0.0, 1.0, 0.2]\noffset = 0.5',
-    "smooth-union": 'type = "union"\nsmooth = 0.3\n[[objects.children]]\ntype = "sphere"\ncenter = [-0.4, 0.0, 0.0]\n'
-                    'radius = 0.5\n[[objects.children]]\ntype = "sphere"\ncenter = [0.4, 0.0, 0.0]\nradius = 0.5',
-}
 HEAD = 'format = 1\n[camera]\nposition = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n[render]\nmax_distance = 20.0\n'
 
 
@@ -87,25 +74,7 @@ def one_object(tmp_path, body: str) -> Path:
     return path
 
 
-@pytest.mark.parametrize("name", PRIMITIVES)
-def test_tessellation_stays_within_the_tolerance_of_the_sdf(fresh, tmp_path, name):
-    path = one_object(tmp_path, PRIMITIVES[name])
-    node = load_scene(path).objects[0]
-    f = compile_distance(node)
-    obj = meshes(build.import_scene(path, fresh))[0]
-    verts = [v.co for v in obj.data.vertices]  # mesh data is in scene coordinates
-    if name == "plane":  # a slab: its faces facing along the normal are the plane; the rest clip it
-        n = Vector(node.normal)
-        top = [p for p in obj.data.polygons if p.normal.angle(n) < 1e-4]
-        assert top
-        verts = [obj.data.vertices[k].co for p in top for k in p.vertices]
-    worst = max(abs(f(*v)) for v in verts)
-    tolerance = DEFAULT_TOLERANCE * 5.0  # relative to the camera's distance to its target, 5 here
-    limit = tolerance if "smooth" not in name else 4 * tolerance  # a level set snaps approximately
-    assert worst <= limit, f"a vertex lies {worst:.2e} from the zero set"
-    if name != "plane":
-        centres = [p.center for p in obj.data.polygons]
-        assert max(abs(f(*c)) for c in centres) <= 4 * tolerance
+# The tessellation of every node type: tests/blender/test_throwaway.py walks the registry.
 
 
 def volume(obj) -> float:

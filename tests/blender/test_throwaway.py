@@ -52,3 +52,24 @@ def test_every_registered_example_imports_within_the_tolerance(fresh, tmp_path, 
     reach = math.dist((0.0, 0.8, 3.5), (0.0, 0.0, 0.0))
     worst = max(abs(f(*v.co)) for v in obj.data.vertices)
     assert worst <= 4 * DEFAULT_TOLERANCE * reach, worst  # seams of booleans: two chords, each within it
+
+
+@pytest.mark.parametrize("booleans", ["MANIFOLD3D", "EXACT"])
+@pytest.mark.parametrize("node_id", [name for name, node in registry_nodes() if node.type_name != "plane"])
+def test_every_registered_example_has_manifold3ds_volume_in_blender(fresh, tmp_path, node_id, booleans):
+    import bmesh
+    import manifold3d
+    from test_registry import node_toml
+
+    from raymarch_core.engines.mesh import build_scene
+
+    path = tmp_path / "example.toml"
+    path.write_text(throwaway.scene_text(node_toml(node_id)))
+    collection = build.import_scene(path, fresh, options=build.Options(booleans=booleans))
+    obj = next(o for o in collection.objects if o.type == "MESH")
+    bm = bmesh.new()
+    bm.from_mesh(obj.data)
+    blender_volume = bm.calc_volume()
+    bm.free()
+    expected = build_scene(build.scene.load_scene(path), manifold3d)[0].volume()
+    assert blender_volume == pytest.approx(expected, rel=1e-6 if booleans == "MANIFOLD3D" else 0.01)
