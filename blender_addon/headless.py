@@ -35,7 +35,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="an empty CSG result: an empty mesh object (default) or none")
     parser.add_argument("--size", help="WxH, overriding the scene's resolution")
     parser.add_argument("--samples", type=int, default=None,
-                        help="Cycles samples per pixel (default 4, or 64 with soft shadows)")
+                        help="Cycles samples per pixel (default 4, or 64 with soft shadows or mirrors)")
     parser.add_argument("--tolerance", type=float, default=None, help="tessellation tolerance")
     args = parser.parse_args(argv)
 
@@ -88,10 +88,11 @@ def build_and_render(args, size) -> int:
     bl_scene.render.engine = ENGINES[args.engine]
     if args.engine == "CYCLES":
         bl_scene.cycles.device = "CPU"
-        soft = any(light.type == "LIGHT" and (getattr(light.data, "angle", 0.0) > 0.0
-                                              or getattr(light.data, "shadow_soft_size", 0.0) > 0.0)
-                   for light in bl_scene.objects)
-        bl_scene.cycles.samples = args.samples or (64 if soft else 4)
+        sc = build.scene.load_scene(args.scene)
+        soft = sc.render.shadows == "soft" and bool(sc.lights)
+        mirrors = sc.render.max_bounces > 0 and any(m.reflectivity > 0.0 for m in sc.materials)
+        # Cycles picks one BSDF of a mix per sample: a mirror's mix, like an area light, needs samples
+        bl_scene.cycles.samples = args.samples or (64 if soft or mirrors else 4)
         bl_scene.cycles.use_denoising = False
     else:
         bl_scene.display.shading.light = "FLAT"

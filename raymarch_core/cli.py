@@ -177,7 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
                               "warning names it either way")
     blender.add_argument("--size", metavar="WxH", help="render size, overriding the scene's")
     blender.add_argument("--samples", type=int, default=None,
-                         help="Cycles samples (default 4, or 64 with soft shadows)")
+                         help="Cycles samples (default 4, or 64 with soft shadows or mirrors)")
     blender.set_defaults(run=run_blender)
 
     lesson = sub.add_parser("lesson", help="render a lesson's scenes with both engines, or grade its exercise",
