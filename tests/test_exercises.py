@@ -65,7 +65,7 @@ def test_a_broken_exercise_file_exits_2(tmp_path, capsys):
     bad = tmp_path / "bad.py"
     bad.write_text("def reflect(d, n)\n    return d\n")
     assert main(["lesson", "4", "--check", str(bad)]) == 2
-    assert "does not load" in capsys.readouterr().err
+    assert "bad.py:1: SyntaxError: expected ':'" in capsys.readouterr().err
     assert main(["lesson", "4", "--check", str(tmp_path / "none.py")]) == 2
     other = tmp_path / "other.py"
     other.write_text("def something():\n    pass\n")

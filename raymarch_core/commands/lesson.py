@@ -35,6 +35,7 @@ def run_lesson(args: argparse.Namespace) -> int:
 def grade(lesson, path: Path, out: Path) -> int:
     import numpy as np
 
+    from ..course.guard import TookTooLong, WrongReturn, grader_seconds, learner_line, time_limit
     from ..course.lessons import ExerciseError, check_scene, checks, learner_parts, load_exercise
     from ..image import frame_array, srgb_encode, write_pixels
     from ..render import render
@@ -51,14 +52,22 @@ def grade(lesson, path: Path, out: Path) -> int:
             print(f"  {'':<16} hint: {o.hint}")
     scene = check_scene(lesson, (96, 72))
     reference = srgb_encode(frame_array(render(scene, workers=1))[..., :3])
+    yours = None
     try:
-        yours = srgb_encode(frame_array(render(scene, parts=learner_parts(lesson.number, exercise, scene)))[..., :3])
+        with time_limit(4 * grader_seconds()):
+            parts = learner_parts(lesson.number, exercise, scene)
+            yours = srgb_encode(frame_array(render(scene, parts=parts))[..., :3])
     except NotImplementedError:
-        yours = None
         print("  picture: none until the function is written")
+    except TookTooLong:
+        print(f"  picture: none: rendering with your function took over {4 * grader_seconds():g} s (stopped)")
+    except WrongReturn as err:
+        print(f"  picture: none: {err}")
+    except SystemExit as err:
+        print(f"  picture: none: your function called sys.exit({err.code!r}); the grader stopped it")
     except Exception as err:  # the learner's code, inside the renderer
-        yours = None
-        print(f"  picture: rendering with your function raised {type(err).__name__}: {err}")
+        print(f"  picture: rendering with your function raised {type(err).__name__}: {err}"
+              f"{learner_line(err, path)}")
     if yours is not None:
         out.mkdir(parents=True, exist_ok=True)
         picture = write_pixels(np.concatenate([reference, yours], axis=1), out / "check.png", ("R", "G", "B"))

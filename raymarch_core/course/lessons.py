@@ -15,6 +15,7 @@ import math
 import random
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
+from functools import partial
 from pathlib import Path
 from types import ModuleType
 
@@ -25,6 +26,7 @@ from ..paths import ROOT as PROJECT_ROOT
 from ..render import Parts, render
 from ..scene import Scene, load_scene
 from ..sdf import Box, Sphere
+from .guard import TookTooLong, WrongReturn, describe, grader_seconds, learner_line, number, time_limit, vector
 
 ROOT = PROJECT_ROOT
 
@@ -62,14 +64,35 @@ class ExerciseError(ValueError):
 
 
 def load_exercise(path: Path) -> ModuleType:
+    """Load a learner's file; any problem is one line naming the file (and the line)."""
     if not path.is_file():
         raise ExerciseError(f"{path}: no such exercise file")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise ExerciseError(f"{path}: cannot be read: {err}") from None
+    if not text.strip():
+        raise ExerciseError(f"{path}: the file is empty; start from the lesson's exercise.py")
+    try:
+        compile(text, str(path), "exec")
+    except SyntaxError as err:
+        raise ExerciseError(f"{path}:{err.lineno}: SyntaxError: {err.msg}" + (
+            f": {err.text.strip()}" if err.text else "")) from None
     spec = importlib.util.spec_from_file_location(f"exercise_{abs(hash(str(path)))}", path)
     module = importlib.util.module_from_spec(spec)
     try:
-        spec.loader.exec_module(module)
+        with time_limit(grader_seconds()):
+            spec.loader.exec_module(module)
+    except TookTooLong:
+        raise ExerciseError(f"{path}: loading it did not finish within {grader_seconds():g} s (a loop at the "
+                            "top level of the file?)") from None
+    except SystemExit as err:
+        raise ExerciseError(f"{path}: it calls sys.exit({err.code!r}) while loading{learner_line(err, path)}"
+                            ) from None
     except Exception as err:  # a learner's file may raise anything while loading
-        raise ExerciseError(f"{path}: it does not load: {type(err).__name__}: {err}") from None
+        raise ExerciseError(f"{path}: it does not load: {type(err).__name__}: {err}{learner_line(err, path)}"
+                            ) from None
+    module.__grader_path__ = path
     return module
 
 
@@ -92,20 +115,65 @@ def close(a, b, tolerance: float) -> bool:
 
 
 def check(name: str, learner: Callable, reference: Callable, cases: Iterator[tuple], tolerance: float,
-          hint: str, show: Callable[[tuple], str] = repr) -> Outcome:
+          hint: str, show: Callable[[tuple], str] = repr, path: Path | None = None) -> Outcome:
+    """Compare the learner's function with the reference on each case; the first wrong one
+    is shown.  Whatever the learner's code does (hang, exit, raise, return nonsense), the
+    outcome is one line (see guard.py)."""
     count = 0
-    for args in cases:
-        expected = reference(*args)
-        try:
-            actual = learner(*args)
-        except NotImplementedError:
-            return Outcome(name, False, "not written yet (it raises NotImplementedError)")
-        except Exception as err:
-            return Outcome(name, False, f"raised {type(err).__name__}: {err} at {show(args)}")
-        if not close(actual, expected, tolerance):
-            return Outcome(name, False, f"wrong at {show(args)}: expected {fmt(expected)}, got {fmt(actual)}", hint)
-        count += 1
+    args: tuple = ()
+    try:
+        with time_limit(grader_seconds()):
+            for args in cases:
+                expected = reference(*args)
+                try:
+                    actual = shaped(learner(*args), expected, name)
+                except NotImplementedError:
+                    return Outcome(name, False, "not written yet (it raises NotImplementedError)")
+                except (TookTooLong, WrongReturn):
+                    raise
+                except SystemExit as err:
+                    return Outcome(name, False, f"called sys.exit({err.code!r}) at {show(args)}"
+                                                f"{learner_line(err, path)}: the grader stopped it; return a "
+                                                "value instead")
+                except Exception as err:
+                    return Outcome(name, False, f"raised {type(err).__name__}: {err} at {show(args)}"
+                                                f"{learner_line(err, path)}")
+                if not close(actual, expected, tolerance):
+                    return Outcome(name, False, f"wrong at {show(args)}: expected {fmt(expected)}, "
+                                                f"got {fmt(actual)}", hint)
+                count += 1
+    except TookTooLong:
+        return Outcome(name, False, f"did not return within {grader_seconds():g} s at {show(args)} (an endless "
+                                    "loop? the grader stopped it; RAYMARCH_GRADER_SECONDS sets the limit)")
+    except WrongReturn as err:
+        return Outcome(name, False, f"{err} (at {show(args)})")
     return Outcome(name, True, f"ok ({count} test points)")
+
+
+def shaped(actual, expected, name: str):
+    """The learner's value, checked to be of the reference's kind (guard.WrongReturn if not)."""
+    if isinstance(expected, bool):
+        if not isinstance(actual, bool | int):
+            raise WrongReturn(f"{name} returned {describe(actual)}; expected True or False")
+        return bool(actual)
+    if isinstance(expected, tuple):
+        if not isinstance(actual, tuple | list) or len(actual) != len(expected):
+            raise WrongReturn(f"{name} returned {describe(actual)}; expected {len(expected)} values, like "
+                              f"{fmt(expected)}")
+        return tuple(shaped(a, e, f"{name}'s item {k}") for k, (a, e) in enumerate(zip(actual, expected,
+                                                                                         strict=True)))
+    return number(actual, name)
+
+
+def point_sdf(f: Callable) -> Callable:
+    """An SDF for the learner's code that takes a point, sdf((x, y, z)), or its coordinates,
+    sdf(x, y, z): both styles are in the lessons' texts."""
+
+    def sdf(*args):
+        p = args[0] if len(args) == 1 else args
+        return f(*p)
+
+    return sdf
 
 
 def fmt(value) -> str:
@@ -139,8 +207,11 @@ def reference_march(sdf, origin, direction, max_steps, epsilon, max_distance):
 
 def learner_march(fn):
     def wrapped(sdf, origin, direction, max_steps, epsilon, max_distance):
-        t, hit = fn(sdf, origin, direction, max_steps, epsilon, max_distance)
-        return (t, True) if hit else (0.0, False)
+        value = fn(sdf, origin, direction, max_steps, epsilon, max_distance)
+        if not isinstance(value, tuple | list) or len(value) != 2:
+            raise WrongReturn(f"march returned {describe(value)}; expected two values: (t, hit)")
+        t, hit = value
+        return (number(t, "march's t"), True) if hit else (0.0, False)
 
     return wrapped
 
@@ -149,42 +220,43 @@ def checks(lesson: int, ex: ModuleType) -> list[Outcome]:
     missing = [n for n in EXERCISES[lesson] if not callable(getattr(ex, n, None))]
     if missing:
         raise ExerciseError(f"the exercise file has no function {', '.join(missing)}")
+    grade = partial(check, path=getattr(ex, "__grader_path__", None))
     if lesson == 1:
         sphere = compile_distance(Sphere(center=SPHERE[0], radius=SPHERE[1]))
 
         def rays():  # from the eye toward the sphere, some hitting, some missing
             for d in units(300):
                 direction = _unit(tuple(0.3 * d[k] + (0.0, 0.0, -1.0)[k] for k in range(3)))
-                yield (lambda p: sphere(*p), (0.0, 0.0, 5.0), direction, 256, 1e-4, 100.0)
+                yield (point_sdf(sphere), (0.0, 0.0, 5.0), direction, 256, 1e-4, 100.0)
 
-        return [check("march", learner_march(ex.march), reference_march, rays(), 1e-3,
+        return [grade("march", learner_march(ex.march), reference_march, rays(), 1e-3,
                       "step by d, t = t + d; a hit is d < epsilon; stop with a miss once t >= max_distance",
                       show=lambda a: f"the ray from {fmt(a[1])} along {fmt(a[2])}")]
     if lesson == 2:
         sphere = compile_distance(Sphere(center=SPHERE[0], radius=SPHERE[1]))
         box = compile_distance(Box(center=BOX[0], half_size=BOX[1]))
         return [
-            check("sdf_sphere", ex.sdf_sphere, lambda p, c, r: sphere(*p), ((p, *SPHERE) for p in points(400)),
+            grade("sdf_sphere", ex.sdf_sphere, lambda p, c, r: sphere(*p), ((p, *SPHERE) for p in points(400)),
                   1e-9, "|p - c| - r: the length of p - c, less the radius", show=lambda a: f"p = {fmt(a[0])}"),
-            check("sdf_box", ex.sdf_box, lambda p, c, b: box(*p), ((p, *BOX) for p in points(400)), 1e-9,
+            grade("sdf_box", ex.sdf_box, lambda p, c, b: box(*p), ((p, *BOX) for p in points(400)), 1e-9,
                   "q = |p - c| - b per axis; |max(q, 0)| + min(max(q.x, q.y, q.z), 0): inside, the second term "
                   "makes it negative", show=lambda a: f"p = {fmt(a[0])}"),
         ]
     if lesson == 3:
         f = compile_distance(Box(center=BOX[0], half_size=BOX[1]))
         near = [p for p in points(600, 1.2, 3) if abs(f(*p)) > 0.05][:300]
-        return [check("estimate_normal", ex.estimate_normal,
-                      lambda sdf, p, h: light.estimate_normal(lambda x, y, z: sdf((x, y, z)), p, h, (0.0, 0.0, 1.0)),
-                      ((lambda q: f(*q), p, 1e-4) for p in near), 1e-6,
+        return [grade("estimate_normal", ex.estimate_normal,
+                      lambda sdf, p, h: light.estimate_normal(sdf, p, h, (0.0, 0.0, 1.0)),
+                      ((point_sdf(f), p, 1e-4) for p in near), 1e-6,
                       "central differences f(p + h e) - f(p - h e) on each axis, then divide by the length",
                       show=lambda a: f"p = {fmt(a[1])}")]
     if lesson == 4:
         pairs = list(zip(units(300, 4), units(300, 5), strict=True))
-        return [check("reflect", ex.reflect, reflect.reflect, pairs, 1e-12,
+        return [grade("reflect", ex.reflect, reflect.reflect, pairs, 1e-12,
                       "r = d - 2 (d . n) n", show=lambda a: f"d = {fmt(a[0])}, n = {fmt(a[1])}")]
     rng = random.Random(6)
     pairs = [(rng.uniform(-2, 2), rng.uniform(-2, 2)) for _ in range(300)]
-    return [check(name, getattr(ex, name), getattr(csg, name), pairs, 0.0, hint, show=lambda a: f"(a, b) = {fmt(a)}")
+    return [grade(name, getattr(ex, name), getattr(csg, name), pairs, 0.0, hint, show=lambda a: f"(a, b) = {fmt(a)}")
             for name, hint in (("union", "the nearer surface: min(a, b)"),
                                ("intersection", "inside both: max(a, b)"),
                                ("difference", "inside a, outside b: max(a, -b)"))]
@@ -203,7 +275,7 @@ def learner_parts(lesson: int, ex: ModuleType, scene: Scene) -> Parts:
     """The renderer's parts with the learner's function in place of the reference's."""
     if lesson == 1:
         def step(sdf, o, d, max_steps, epsilon, max_distance, relative=False, before=0.0):
-            t, hit = ex.march(lambda p: sdf(*p), o, d, max_steps, epsilon, max_distance)
+            t, hit = learner_march(ex.march)(point_sdf(sdf), o, d, max_steps, epsilon, max_distance)
             return t, 0, march.HIT if hit else march.MISS
 
         return Parts(march=step)
@@ -215,7 +287,7 @@ def learner_parts(lesson: int, ex: ModuleType, scene: Scene) -> Parts:
                                              ex.sdf_box((x, y, z), box.center, box.half_size)))
     if lesson == 3:
         def normal(sdf, p, h, fallback):
-            n = ex.estimate_normal(lambda q: sdf(*q), p, h)
+            n = vector(ex.estimate_normal(point_sdf(sdf), p, h), "estimate_normal")
             return tuple(n) if any(n) else fallback
 
         return Parts(estimate_normal=normal)
