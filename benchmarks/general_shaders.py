@@ -89,12 +89,11 @@ class Branching(Generator):
                 SOFT_SHADOW.replace("real shadow(", "real soft_shadow("), GENERAL_SHADOW]
 
     def hit_and_miss(self, lit_colour: str) -> tuple[str, str]:
-        self.extra = GENERAL_HIT_COLOUR[self.KIND]
         return "hit_colour(o, d, p, hit)", f"(u_shading == 2 ? {HIT_COLOURS['steps']} : u_background)"
 
     def source(self) -> str:
         text = super().source()
-        return text.replace("void main()", self.extra + "\nvoid main()", 1)
+        return text.replace("void main()", GENERAL_HIT_COLOUR[self.KIND] + "\nvoid main()", 1)
 
     @staticmethod
     def uniforms(scene) -> dict:

@@ -71,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def run_command(args: argparse.Namespace) -> int:
     """Run one parsed command; every failure becomes one line on stderr and an exit code."""
+    from .engines.blender import BlenderError
     from .engines.gl import GLLimitError
     from .files import OutputError, kept_summary
     from .image import ImageError
@@ -78,7 +79,7 @@ def run_command(args: argparse.Namespace) -> int:
 
     try:
         return args.run(args)
-    except (SceneError, UsageError, OutputError, ImageError, GLLimitError) as err:
+    except (SceneError, UsageError, OutputError, ImageError, GLLimitError, BlenderError) as err:
         error(str(err))
         return BAD_INPUT
     except Terminated:

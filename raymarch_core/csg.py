@@ -126,19 +126,11 @@ class Operator(Node):
         return smooth
 
     def _smooth_pair(self, f: SDF, g: SDF) -> SDF:
-        """smin inlined, with the signs that make it smax (see ``signs``)."""
-        sa, sb, sr = self.signs
-        k = self.smooth
-        quarter_over_k = 0.25 / k
+        """smin, with the signs that make it smax (see ``signs`` and ``_combine``)."""
+        combine = self._combine()
 
         def smooth_pair(x: float, y: float, z: float) -> float:
-            a = sa * f(x, y, z)
-            b = sb * g(x, y, z)
-            h = k - abs(a - b)
-            m = a if a < b else b
-            if h > 0.0:
-                m -= h * h * quarter_over_k
-            return sr * m
+            return combine(f(x, y, z), g(x, y, z))
 
         return smooth_pair
 

@@ -62,13 +62,10 @@ def srgb_decode(encoded: np.ndarray) -> np.ndarray:
 
 
 def check_output_path(path: str | Path, inputs: tuple[str | Path, ...] = (), option: str = "-o") -> Path:
-    """Refuse an output image we cannot write, before any rendering starts."""
-    from .files import OutputError, check_output_file
+    """Refuse an output image we cannot write, before any rendering starts (files.OutputError)."""
+    from .files import check_output_file
 
-    try:
-        return check_output_file(path, FORMATS, inputs, option)
-    except OutputError as err:
-        raise ImageError(str(err)) from None
+    return check_output_file(path, FORMATS, inputs, option)
 
 
 def write_frame(frame: Frame, path: str | Path) -> Path:
@@ -100,7 +97,7 @@ def _date_time() -> str:
 
 def write_pixels(pixels: np.ndarray, path: str | Path, channels: tuple[str, ...]) -> Path:
     """Write an (h, w, c) uint8 or float32 array atomically (see files.atomic_path)."""
-    from .files import OutputError, atomic_path, resolve_link
+    from .files import atomic_path, resolve_link
 
     oiio = _oiio()
     path = Path(path)
@@ -111,18 +108,15 @@ def write_pixels(pixels: np.ndarray, path: str | Path, channels: tuple[str, ...]
     if path.suffix.lower() == ".exr":
         spec.attribute("compression", "zip")
         spec.attribute("DateTime", _date_time())
-    try:
-        with atomic_path(path) as temporary:
-            out = oiio.ImageOutput.create(str(temporary))
-            if out is None:
-                raise ImageError(f"{path}: OpenImageIO cannot write this format: {oiio.geterror()}")
-            try:
-                if not out.open(str(temporary), spec) or not out.write_image(pixels):
-                    raise ImageError(f"{path}: could not write it ({out.geterror()}); nothing was written")
-            finally:
-                out.close()
-    except OutputError as err:
-        raise ImageError(str(err)) from None
+    with atomic_path(path) as temporary:
+        out = oiio.ImageOutput.create(str(temporary))
+        if out is None:
+            raise ImageError(f"{path}: OpenImageIO cannot write this format: {oiio.geterror()}")
+        try:
+            if not out.open(str(temporary), spec) or not out.write_image(pixels):
+                raise ImageError(f"{path}: could not write it ({out.geterror()}); nothing was written")
+        finally:
+            out.close()
     return resolve_link(path)
 
 

@@ -13,13 +13,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from math import cos, radians, sin
-from typing import TypeVar
 
 from .nodes import SDF, Bounds, Node, Sample
 from .vec import Vec3
 
 Matrix3 = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
-T = TypeVar("T")
 
 
 def rotation_matrix(degrees_x: float, degrees_y: float, degrees_z: float) -> Matrix3:
@@ -157,11 +155,3 @@ def placed_bounds(node: Node, box: Bounds) -> Bounds:
     moved = [tuple(t[k] + s * (r[k][0] * c[0] + r[k][1] * c[1] + r[k][2] * c[2]) for k in range(3))
              for c in corners]
     return (tuple(min(m[k] for m in moved) for k in range(3)), tuple(max(m[k] for m in moved) for k in range(3)))
-
-
-def at_local(node: Node, fn: Callable[[float, float, float], T]) -> Callable[[float, float, float], T]:
-    """Evaluate any per-point function in the node's coordinates."""
-    if not node.has_transform:
-        return fn
-    local = to_local(node)
-    return lambda x, y, z: fn(*local(x, y, z))

@@ -17,6 +17,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
+from test_fuzz_loader import paths  # the key paths of a nested value
 
 from raymarch_core import limits
 from raymarch_core.render import render
@@ -50,16 +51,6 @@ def deep_csg(rng: random.Random, depth: int) -> dict:
 def wide_csg(rng: random.Random, width: int) -> dict:
     return {"type": rng.choice(["union", "intersection"]), "smooth": rng.choice([0.0, 0.1]),
             "children": [sphere(rng) for _ in range(width)]}
-
-
-def paths(value, prefix=()):
-    yield prefix
-    if isinstance(value, dict):
-        for k, v in value.items():
-            yield from paths(v, (*prefix, k))
-    elif isinstance(value, list):
-        for k, v in enumerate(value):
-            yield from paths(v, (*prefix, k))
 
 
 def mutate_dict(data: dict, rng: random.Random) -> dict:

@@ -34,10 +34,6 @@ STRESS_DIR = STRESS
 ENGINES = MARCHERS
 
 
-def render_with(engine: str, scene: Scene, workers: int | None = None) -> Frame:
-    return render_engine(scene, engine, workers)
-
-
 @dataclass
 class Run:
     """One case rendered by one engine, with what the checks need."""
@@ -63,7 +59,7 @@ class Run:
 
     def again(self, scene: Scene) -> Frame:
         """Render a variant of the scene with the same engine."""
-        return render_with(self.engine, scene, self.workers)
+        return render_engine(scene, self.engine, self.workers)
 
     # --- what the table shows ----------------------------------------------------
     @property
@@ -310,7 +306,7 @@ def run_case(case: Case, engine: str, size: tuple[int, int] | None, workers: int
     if size:
         scene = scene.with_render(width=size[0], height=size[1])
     start = time.perf_counter()
-    frame = render_with(engine, scene, workers)
+    frame = render_engine(scene, engine, workers)
     seconds = time.perf_counter() - start
     try:
         truth = ground_truth(scene, view_of(scene))

@@ -30,12 +30,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..engines.registry import MARCHERS as ENGINES
+from ..engines.registry import render as render_engine
 from ..image import frame_array
 from ..render import view_of
 from ..scene import RENDER_KEYS, Scene
 from ..schema import KeyPathError
 from .analytic import NoGroundTruth, ground_truth
-from .stress import ENGINES, render_with
 
 DEFAULT_KNOBS: dict[str, list] = {
     "epsilon": [1e-2, 1e-3, 1e-4, 1e-5, 1e-6],
@@ -115,7 +116,7 @@ def measure(scene: Scene, engine: str, truth: Truth, converged: np.ndarray, repe
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
-        frame = render_with(engine, scene, workers)
+        frame = render_engine(scene, engine, workers)
         times.append(time.perf_counter() - start)
     pixels = frame_array(frame)
     hit = pixels[..., 3] > 0.5
@@ -129,7 +130,7 @@ def measure(scene: Scene, engine: str, truth: Truth, converged: np.ndarray, repe
             row.update(depth_mean=float(dz.mean()), depth_p95=float(np.percentile(dz, 95)),
                        depth_max=float(dz.max()))
         row["hit_disagreement_pct"] = 100.0 * float((hit != truth.hit).mean())
-        normals = frame_array(render_with(engine, scene.with_render(shading="normals"), workers))
+        normals = frame_array(render_engine(scene.with_render(shading="normals"), engine, workers))
         n = 2.0 * normals[..., :3] - 1.0
         usable = both & ~np.isnan(truth.normal).any(axis=2)
         if usable.any():
@@ -155,7 +156,7 @@ def sweep(scene: Scene, knobs: dict[str, list], engines: list[str], repeats: int
             setting = apply(scene, knob, value)
             key = (setting.render.width, setting.render.height)
             if key not in cache:
-                converged = frame_array(render_with("reference", setting.with_render(**CONVERGED), workers))
+                converged = frame_array(render_engine(setting.with_render(**CONVERGED), "reference", workers))
                 cache[key] = (truth_of(setting), converged)
             truth, converged = cache[key]
             for engine in engines:

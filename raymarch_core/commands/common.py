@@ -8,7 +8,7 @@ import time
 import tomllib
 from typing import Any
 
-from ..paths import ROOT, lesson_scenes
+from ..paths import lesson_scenes
 from ..schema import printable
 
 FAILED = 1
@@ -132,56 +132,6 @@ def chosen_engines(args: argparse.Namespace) -> list[str]:
         if engine not in MARCHERS:
             raise UsageError(f"--engine {engine}: expected one of {', '.join(MARCHERS)}")
     return args.engines or list(MARCHERS)
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-def project_root():
-    return ROOT
 
 
 __all__ = ["lesson_scenes"]

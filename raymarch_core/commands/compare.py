@@ -6,8 +6,8 @@ import argparse
 import time
 from pathlib import Path
 
+from ..engines.blender import call_blender
 from ..schema import printable
-from .blender import call_blender
 from .common import FAILED, load, parse_overrides, render_timed
 
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from .common import UsageError, lesson_scenes, load, parse_overrides, project_root, render_timed
+from ..paths import SCENES
+from .common import UsageError, lesson_scenes, load, parse_overrides, render_timed
 
 
 def run_default(args: argparse.Namespace) -> int:
@@ -15,7 +16,7 @@ def run_default(args: argparse.Namespace) -> int:
 
     out = check_output_dir(args.out)
     if not lesson_scenes():
-        raise UsageError(f"no lesson scenes found under {project_root() / 'scenes'}")
+        raise UsageError(f"no lesson scenes found under {SCENES}")
     print(f"The ray-marching workbook: {len(LESSONS)} lessons, rendered by the reference marcher into {out}/")
     total = 0.0
     overrides = parse_overrides([], args.size)

@@ -22,13 +22,11 @@ from types import ModuleType
 from .. import csg, light, march, reflect
 from ..compile import compile_distance
 from ..image import frame_array, srgb_encode, write_pixels
-from ..paths import ROOT as PROJECT_ROOT
+from ..paths import ROOT
 from ..render import Parts, render
 from ..scene import Scene, load_scene
 from ..sdf import Box, Sphere
 from .guard import TookTooLong, WrongReturn, describe, grader_seconds, learner_line, number, time_limit, vector
-
-ROOT = PROJECT_ROOT
 
 
 @dataclass(frozen=True)

@@ -77,7 +77,7 @@ def _mesh(scene: Scene, workers: int | None = None, progress=None) -> Frame:
 
 
 def _blender_missing() -> str | None:
-    from ..commands.blender import blender_python
+    from .blender import blender_python
 
     try:
         blender_python()
@@ -87,7 +87,7 @@ def _blender_missing() -> str | None:
 
 
 def _blender(scene: Scene, workers: int | None = None, progress=None) -> Frame:
-    from ..commands.blender import blender_frame
+    from .blender import blender_frame
 
     return blender_frame(scene)
 
