@@ -1,6 +1,7 @@
 """Primitive SDF evaluations per pixel on every lesson scene, per phase, counted by both
 engines (raymarch_core/checks/cost.py): the figure a faster march is judged by.  Each
-scene is counted with culling (cull.py) and, in the same run, without it.
+scene is counted as it is, and in the same run without the escapes of shadow and bounce
+rays (escape.py), and without those or culling (cull.py).
 
     python benchmarks/evaluations.py [--size WxH] [--markdown FILE]
 """
@@ -17,6 +18,7 @@ sys.path.insert(0, str(ROOT))
 
 from reference_speed import machine  # noqa: E402
 
+from raymarch_core import escape  # noqa: E402
 from raymarch_core.checks.cost import gl_costs, reference_costs, summary  # noqa: E402
 from raymarch_core.cli import lesson_scenes, parse_size  # noqa: E402
 from raymarch_core.compile import scene_root  # noqa: E402
@@ -33,39 +35,46 @@ def main() -> None:
     width, height = parse_size(args.size)
     lines = [f"Machine: {machine()}; {args.size}; mean evaluations per pixel (95th percentile of the total).", "",
              "| scene | primary | normal | shadow | reflection | total (reference) | p95 | total (gl) | "
-             "without culling | change |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "without escapes | without culling or escapes | change |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     totals, befores = [], []
     for path in lesson_scenes():
         scene = load_scene(path).with_render(width=width, height=height)
         ours = summary(reference_costs(scene))
         theirs = summary(gl_costs(scene))
-        with no_culling():
-            before = summary(reference_costs(scene))[-1][1]
+        with no_escapes():
+            culled_only = summary(reference_costs(scene))[-1][1]
+            with no_culling():
+                before = summary(reference_costs(scene))[-1][1]
         totals.append(ours[-1][1])
         befores.append(before)
         lines.append(f"| {path.parent.name}/{path.stem} | " + " | ".join(f"{mean:.1f}" for _, mean, _ in ours[:4])
-                     + f" | {ours[-1][1]:.1f} | {ours[-1][2]:.0f} | {theirs[-1][1]:.1f} | {before:.1f} | "
-                     f"{100 * (ours[-1][1] / before - 1):+.0f}% |")
+                     + f" | {ours[-1][1]:.1f} | {ours[-1][2]:.0f} | {theirs[-1][1]:.1f} | {culled_only:.1f} | "
+                     f"{before:.1f} | {100 * (ours[-1][1] / before - 1):+.0f}% |")
         print(lines[-1], flush=True)
     mean, mean_before = sum(totals) / len(totals), sum(befores) / len(befores)
-    lines.append(f"| mean over the lesson scenes | | | | | {mean:.1f} | | | {mean_before:.1f} | "
+    ratio = sum(t / b for t, b in zip(totals, befores, strict=True)) / len(totals)
+    lines.append(f"| mean over the lesson scenes | | | | | {mean:.1f} | | | | {mean_before:.1f} | "
                  f"{100 * (mean / mean_before - 1):+.0f}% |")
-    print(lines[-1])
-    lines += ["", "The gl engine's frame at 640x480 (Mesa llvmpipe, best of 5, read-back included), with and "
-              "without culling, on the scenes that cull:", "",
-              "| scene | culled | without culling | change |", "|---|---:|---:|---:|"]
+    lines.append(f"| mean of the per-scene changes | | | | | | | | | | {100 * (ratio - 1):+.0f}% |")
+    print(lines[-2], lines[-1], sep="\n")
+    lines += ["", "The gl engine's frame at 640x480 (Mesa llvmpipe, best of 5, read-back included) on the scenes "
+              "that cull or escape, measured side by side:", "",
+              "| scene | now | without escapes | without culling or escapes | change |", "|---|---:|---:|---:|---:|"]
     for path in lesson_scenes():
         scene = load_scene(path).with_render(width=640, height=480)
         root = scene_root(scene)
-        if getattr(root, "cull_plan", lambda: None)() is None:
+        if getattr(root, "cull_plan", lambda: None)() is None and escape.plan(scene) is None:
             continue
-        forget_programs()
-        _, culled = time_gl(scene, repeats=5)
-        with no_culling():
-            forget_programs()
-            _, plain = time_gl(scene, repeats=5)
-        lines.append(f"| {path.parent.name}/{path.stem} | {1000 * culled:.1f} ms | {1000 * plain:.1f} ms | "
-                     f"{100 * (culled / plain - 1):+.0f}% |")
+        times = []
+        for switches in ((), (no_escapes,), (no_escapes, no_culling)):
+            with contextlib.ExitStack() as stack:
+                for switch in switches:
+                    stack.enter_context(switch())
+                forget_programs()
+                times.append(time_gl(scene, repeats=5)[1])
+        lines.append(f"| {path.parent.name}/{path.stem} | {1000 * times[0]:.1f} ms | {1000 * times[1]:.1f} ms | "
+                     f"{1000 * times[2]:.1f} ms | {100 * (times[0] / times[2] - 1):+.0f}% |")
         print(lines[-1], flush=True)
     if args.markdown:
         Path(args.markdown).write_text("\n".join(lines) + "\n")
@@ -80,6 +89,17 @@ def no_culling():
         yield
     finally:
         Union.cull_plan = keep
+
+
+@contextlib.contextmanager
+def no_escapes():
+    """Shadow and bounce rays marched to the light or max_distance, as before escape.py."""
+    keep = escape.plan
+    escape.plan = lambda scene: None
+    try:
+        yield
+    finally:
+        escape.plan = keep
 
 
 if __name__ == "__main__":

@@ -88,6 +88,9 @@ class Branching(Generator):
         return [HARD_SHADOW.replace("real shadow(", "real hard_shadow("),
                 SOFT_SHADOW.replace("real shadow(", "real soft_shadow("), GENERAL_SHADOW]
 
+    def shadow_reach(self) -> str:
+        return "t_max"  # no per-scene escape (escape.py): a shadow ray marches to the light
+
     def hit_and_miss(self, lit_colour: str) -> tuple[str, str]:
         return "hit_colour(o, d, p, hit)", f"(u_shading == 2 ? {HIT_COLOURS['steps']} : u_background)"
 

@@ -16,6 +16,7 @@ nothing outside the node classes asks which kind a node is:
                children's (or :class:`NoGroundTruth`: it has no exact intersection)
 ``mesh``       the mesh face: a manifold3d solid from its children's
 ``bounds``     a conservative box around its surface, from its children's (None: unbounded)
+``halfspace``  (n, offset) when its distance is exactly n . p + offset (escape.py), else None
 ``blender_boolean``  the Blender face: the Boolean modifier operation that builds it
                from its children's meshes, or None (built as one manifold3d mesh)
 ``EXAMPLES``   a few node tables for the tests that walk the registry
@@ -158,6 +159,11 @@ class Node:
         that box is no nearer than its best distance, and the result is exact (cull.py).
         True of exact distances; False (the safe answer) where the value is only a bound."""
         return False
+
+    def halfspace(self) -> tuple[Vec3, float] | None:
+        """(unit n, offset) when the distance is exactly n . p + offset, a half-space (a shadow
+        ray receding from one can never meet it: escape.py); None for everything else."""
+        return None
 
     blender_boolean: ClassVar[str | None] = None
     """The Blender Boolean modifier operation ("UNION", ...) that combines the children's

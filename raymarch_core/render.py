@@ -30,6 +30,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from math import inf
 
+from . import escape
 from .camera import View, make_view
 from .compile import compile_distance, compile_material, scene_root, used_materials
 from .light import blinn_phong, estimate_normal, hard_shadow, lambert, lit, no_shadow, soft_shadow, surface_offset
@@ -95,17 +96,17 @@ REFERENCE = Parts()
 
 
 def ray_marcher(scene: Scene, sdf: SDF, parts: Parts = REFERENCE) -> Callable[[Vec3, Vec3, float], tuple]:
-    """march(origin, direction, path_before) with the scene's settings: the lesson's march, or
-    march_relaxed for over-relaxation or a relative epsilon."""
+    """march(origin, direction, path_before, reach=max_distance) with the scene's settings: the
+    lesson's march, or march_relaxed for over-relaxation or a relative epsilon."""
     r = scene.render
     if parts.march is not march or (r.relaxation == 1.0 and not r.relative_epsilon and not r.enhanced_step):
         step = parts.march
-        return lambda o, d, before: step(sdf, o, d, r.max_steps, r.epsilon, r.max_distance)
+        return lambda o, d, before, reach=r.max_distance: step(sdf, o, d, r.max_steps, r.epsilon, reach)
     if r.enhanced_step:
-        return lambda o, d, before: march_enhanced(sdf, o, d, r.max_steps, r.epsilon, r.max_distance,
-                                                   r.relative_epsilon, before)
-    return lambda o, d, before: march_relaxed(sdf, o, d, r.max_steps, r.epsilon, r.max_distance,
-                                              r.relative_epsilon, before, r.relaxation)
+        return lambda o, d, before, reach=r.max_distance: march_enhanced(
+            sdf, o, d, r.max_steps, r.epsilon, reach, r.relative_epsilon, before)
+    return lambda o, d, before, reach=r.max_distance: march_relaxed(
+        sdf, o, d, r.max_steps, r.epsilon, reach, r.relative_epsilon, before, r.relaxation)
 
 
 def make_shader(scene: Scene, parts: Parts = REFERENCE) -> Shader:
@@ -115,9 +116,14 @@ def make_shader(scene: Scene, parts: Parts = REFERENCE) -> Shader:
     colour_of_hit = _hit_colour(scene, sdf, parts)
     bg = r.background
     march_ray = ray_marcher(scene, sdf, parts)
+    way_out = None if steps_mode else escape.for_rays(scene)  # the steps picture shows every step
 
     def shader(origin: Vec3, d: Vec3) -> tuple[float, float, float, float, float, float]:
-        t, steps, status = march_ray(origin, d, 0.0)
+        if way_out is None:
+            t, steps, status = march_ray(origin, d, 0.0)
+        else:  # as far as it could still hit something (escape.py)
+            t, steps, status = march_ray(origin, d, 0.0, min(r.max_distance,
+                                                             escape.t_escape(way_out, origin, d, r.epsilon, None)))
         if status != HIT:
             if steps_mode:
                 v = steps / r.max_steps
@@ -185,9 +191,13 @@ def _lit_colour(scene: Scene, sdf: SDF, parts: Parts) -> HitColour:
         return lambda o, d, t, steps: surface(_point(o, d, t), d, t)[0]
 
     march_on = ray_marcher(scene, sdf, parts)
+    way_out = escape.for_rays(scene)
 
     def march_hit(o: Vec3, d: Vec3, path: float) -> tuple[float, bool]:
-        t, _, status = march_on(o, d, path)
+        if way_out is None:
+            t, _, status = march_on(o, d, path)
+        else:  # as far as it could still hit something (escape.py)
+            t, _, status = march_on(o, d, path, min(r.max_distance, escape.t_escape(way_out, o, d, r.epsilon, None)))
         return t, status == HIT
 
     if parts.follow_mirrors is not None:
@@ -197,15 +207,32 @@ def _lit_colour(scene: Scene, sdf: SDF, parts: Parts) -> HitColour:
 
 
 def _shadow(scene: Scene, sdf: SDF, parts: Parts) -> Callable:
-    """shadow(p, n, l, t_max, delta) with the scene's SDF and settings."""
+    """shadow(p, n, l, t_max, delta) with the scene's SDF and settings; the ray stops where it
+    has left everything it could meet (escape.py), which leaves S unchanged."""
     r = scene.render
     if not scene.lights or r.shadows == "none":
         return no_shadow
-    if r.shadows == "hard":
+    k = r.soft_shadow_k if r.shadows == "soft" else None
+    if k is None:
         hard = parts.hard_shadow
-        return lambda p, n, l, t_max, delta: hard(sdf, p, n, l, t_max, delta, r.max_steps)
-    soft, k = parts.soft_shadow, r.soft_shadow_k
-    return lambda p, n, l, t_max, delta: soft(sdf, p, n, l, t_max, delta, r.max_steps, k)
+
+        def shadow(p, n, l, t_max, delta):
+            return hard(sdf, p, n, l, t_max, delta, r.max_steps)
+    else:
+        soft = parts.soft_shadow
+
+        def shadow(p, n, l, t_max, delta):
+            return soft(sdf, p, n, l, t_max, delta, r.max_steps, k)
+
+    way_out = escape.plan(scene)
+    if way_out is None:
+        return shadow
+
+    def escaping(p: Vec3, n: Vec3, l: Vec3, t_max: float, delta: float) -> float:
+        o = (p[0] + delta * n[0], p[1] + delta * n[1], p[2] + delta * n[2])  # where the ray starts
+        return shadow(p, n, l, min(t_max, escape.t_escape(way_out, o, l, 0.25 * delta, k)), delta)
+
+    return escaping
 
 
 # --- the image loop, in parallel tiles -------------------------------------------

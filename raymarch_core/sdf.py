@@ -170,6 +170,9 @@ real sd_plane(vec3r p, vec3r n, real d) {
 
         return plane_spans(self, o, d, obj)
 
+    def halfspace(self):
+        return self.normal, self.offset
+
     def mesh(self, ctx, children=()):
         """The half-space p . n + d <= 0, clipped to what the marcher can reach: its top face is
         the disk of the plane within max_distance R of the camera (radius sqrt(R^2 - h^2), h the

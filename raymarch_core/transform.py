@@ -164,3 +164,16 @@ def placed_bounds(node: Node, box: Bounds) -> Bounds:
     moved = [tuple(t[k] + s * (r[k][0] * c[0] + r[k][1] * c[1] + r[k][2] * c[2]) for k in range(3))
              for c in corners]
     return (tuple(min(m[k] for m in moved) for k in range(3)), tuple(max(m[k] for m in moved) for k in range(3)))
+
+
+def placed_halfspace(node: Node) -> tuple[Vec3, float] | None:
+    """The node's half-space (``Node.halfspace``) in its parent's frame:
+    s (n . R^T (p - t) / s + offset) = (R n) . p + s offset - (R n) . t."""
+    own = node.halfspace()
+    if own is None or not node.has_transform:
+        return own
+    n, offset = own
+    r = rotation_matrix(*node.rotate)
+    turned = tuple(r[k][0] * n[0] + r[k][1] * n[1] + r[k][2] * n[2] for k in range(3))
+    t = node.translate
+    return turned, node.scale * offset - (turned[0] * t[0] + turned[1] * t[1] + turned[2] * t[2])

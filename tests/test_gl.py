@@ -158,7 +158,7 @@ MIRROR = '[materials.m]\nreflectivity = 0.5\n'
 def test_sphere_only_mask_shader_holds_nothing_else():
     source = generate(loads_scene(scene_text()))
     assert "sd_sphere" in source
-    for absent in ("sd_box", "sd_plane", "sd_torus", "smin", "min(", "max(n", "estimate_normal", "shadow",
+    for absent in ("sd_box", "sd_plane", "sd_torus", "smin", "= min(d", "max(n", "estimate_normal", "shadow",
                    "follow_mirrors", "reflect", "MAT_", "blinn_phong", "scene_material", "u_epsilon * t"):
         assert absent not in source, absent
 

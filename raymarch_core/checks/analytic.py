@@ -13,7 +13,10 @@ is the exact hit: its t, outward normal and top-level object.
 * plane:   one root of a linear function;
 * torus:   (|p|^2 + R^2 - r^2)^2 - 4 R^2 |p_perp|^2 = 0, a quartic in t, whose real
            roots are isolated between the roots of its derivative (recursively,
-           down to a line) and then bisected to full precision.
+           down to a line) and then bisected to full precision;
+* the convex shapes of shapes.py: the meet of slabs and quadrics (a tube, a ball, a
+           cone's side), each true on one interval of t; a capsule or a rounded box is
+           a union of such pieces.
 
 Each node type's ``spans`` face calls these (and the CSG nodes combine their children's
 spans with ``union``, ``intersection`` and ``complement``).  Smooth CSG has no closed
@@ -197,6 +200,196 @@ def torus_spans(node: Torus, o: Vec3, d: Vec3, obj: int) -> Spans:
         if poly(quartic, 0.5 * (s0 + s1)) < 0.0:
             spans.append(Span(mid + s0, normal(s0), mid + s1, normal(s1), obj))
     return spans
+
+
+# --- convex pieces: the shapes of shapes.py ----------------------------------------------
+# A convex solid is the meet of a few constraints, each true on one interval of t (a slab
+# between two planes, the inside of a quadric): the ray is inside where all hold.
+
+Piece = tuple[float, Vec3 | None, float, Vec3 | None]
+"""(t_in, outward normal there, t_out, outward normal there): where one constraint holds."""
+EVERYWHERE: Piece = (-INF, None, INF, None)
+
+
+def meet(pieces: list[Piece | None], obj: int) -> Spans:
+    """Where every constraint holds (None: one that holds nowhere)."""
+    t_in, n_in, t_out, n_out = EVERYWHERE
+    for piece in pieces:
+        if piece is None:
+            return []
+        if piece[0] > t_in:
+            t_in, n_in = piece[0], piece[1]
+        if piece[2] < t_out:
+            t_out, n_out = piece[2], piece[3]
+    return [Span(t_in, n_in, t_out, n_out, obj)] if t_in < t_out else []
+
+
+def slab(n: Vec3, lo: float, hi: float, o: Vec3, d: Vec3) -> Piece | None:
+    """lo < n . p < hi, with n a unit normal."""
+    s0, s1 = dot(n, o), dot(n, d)
+    if s1 == 0.0:
+        return EVERYWHERE if lo < s0 < hi else None
+    a, b = (lo - s0) / s1, (hi - s0) / s1
+    back = (-n[0], -n[1], -n[2])
+    return (a, back, b, n) if s1 > 0.0 else (b, n, a, back)
+
+
+def quadric(a: float, b: float, c: float, normal) -> Piece | None:
+    """a t^2 + 2 b t + c < 0 on one interval (a > 0: a tube, a sphere) or, with a = 0, a half-line;
+    ``normal(t)`` the outward normal at a root.  (Stable roots: q = -(b + sign(b) sqrt(b^2 - a c)).)"""
+    if a == 0.0:
+        if b == 0.0:
+            return EVERYWHERE if c < 0.0 else None
+        t = -c / (2.0 * b)
+        return (-INF, None, t, normal(t)) if b > 0.0 else (t, normal(t), INF, None)
+    disc = b * b - a * c
+    if disc <= 0.0:
+        return None
+    q = -(b + math.copysign(math.sqrt(disc), b))
+    t0, t1 = sorted((q / a, c / q)) if q != 0.0 else (0.0, 0.0)
+    return (t0, normal(t0), t1, normal(t1))
+
+
+def _unit(v: Vec3) -> Vec3:
+    length = math.sqrt(dot(v, v))
+    return (v[0] / length, v[1] / length, v[2] / length)
+
+
+def _across(v: Vec3, u: Vec3) -> Vec3:
+    """v without its component along the unit vector u."""
+    k = dot(v, u)
+    return (v[0] - k * u[0], v[1] - k * u[1], v[2] - k * u[2])
+
+
+def tube(base: Vec3, u: Vec3, radius: float, o: Vec3, d: Vec3) -> Piece | None:
+    """Within ``radius`` of the line through ``base`` along the unit vector u."""
+    w = _across((o[0] - base[0], o[1] - base[1], o[2] - base[2]), u)
+    e = _across(d, u)
+
+    def normal(t: float) -> Vec3:
+        return _unit((w[0] + t * e[0], w[1] + t * e[1], w[2] + t * e[2]))
+
+    return quadric(dot(e, e), dot(w, e), dot(w, w) - radius * radius, normal)
+
+
+def ball(c: Vec3, radius: float, o: Vec3, d: Vec3) -> Piece | None:
+    w = (o[0] - c[0], o[1] - c[1], o[2] - c[2])
+
+    def normal(t: float) -> Vec3:
+        return _unit((w[0] + t * d[0], w[1] + t * d[1], w[2] + t * d[2]))
+
+    return quadric(dot(d, d), dot(w, d), dot(w, w) - radius * radius, normal)
+
+
+def capped_tube(a: Vec3, b: Vec3, radius: float, o: Vec3, d: Vec3, obj: int) -> Spans:
+    """A cylinder of this radius from a to b (flat ends)."""
+    axis = (b[0] - a[0], b[1] - a[1], b[2] - a[2])
+    length = math.sqrt(dot(axis, axis))
+    if length == 0.0:
+        return []
+    u = (axis[0] / length, axis[1] / length, axis[2] / length)
+    return meet([slab(u, dot(u, a), dot(u, a) + length, o, d), tube(a, u, radius, o, d)], obj)
+
+
+def aabb(lo: Vec3, hi: Vec3, o: Vec3, d: Vec3, obj: int) -> Spans:
+    """The axis-aligned box between two corners (the slab method)."""
+    axes = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    return meet([slab(axes[k], lo[k], hi[k], o, d) for k in range(3)], obj)
+
+
+def union_all(parts: list[Spans]) -> Spans:
+    out: Spans = []
+    for part in parts:
+        out = union(out, part)
+    return out
+
+
+def axis_vector(axis: str) -> Vec3:
+    return {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}[axis]
+
+
+def capsule_spans(node, o: Vec3, d: Vec3, obj: int) -> Spans:
+    """The tube from a to b, and a ball at each end."""
+    return union_all([capped_tube(node.a, node.b, node.radius, o, d, obj),
+                      meet([ball(node.a, node.radius, o, d)], obj), meet([ball(node.b, node.radius, o, d)], obj)])
+
+
+def cylinder_spans(node, o: Vec3, d: Vec3, obj: int) -> Spans:
+    u, c, h = axis_vector(node.axis), node.center, node.half_height
+    a = tuple(c[k] - h * u[k] for k in range(3))
+    b = tuple(c[k] + h * u[k] for k in range(3))
+    return capped_tube(a, b, node.radius, o, d, obj)
+
+
+def cone_spans(node, o: Vec3, d: Vec3, obj: int) -> Spans:
+    """Between the base and top planes, |p_across| < R(s) with R(s) = r1 + k s along the axis,
+    k = (r2 - r1) / height: a quadric in t.  Its other nappe, where R < 0, lies outside the slab."""
+    u, c = axis_vector(node.axis), node.center
+    r1, k = node.radius, (node.top_radius - node.radius) / node.height
+    w0 = (o[0] - c[0], o[1] - c[1], o[2] - c[2])
+    s0, s1 = dot(w0, u), dot(d, u)
+    w, e = _across(w0, u), _across(d, u)
+    base = r1 + k * s0  # R along the ray: base + k s1 t
+
+    def normal(t: float) -> Vec3:
+        across = _unit((w[0] + t * e[0], w[1] + t * e[1], w[2] + t * e[2]))
+        return _unit(tuple(across[j] - k * u[j] for j in range(3)))
+
+    a2 = dot(e, e) - (k * s1) ** 2
+    b2 = dot(w, e) - k * s1 * base
+    c2 = dot(w, w) - base * base
+    between = slab(u, dot(u, c), dot(u, c) + node.height, o, d)
+    pieces = []
+    if a2 < 0.0:  # the ray runs steeper than the side: inside two half-lines, one in each nappe
+        disc = b2 * b2 - a2 * c2
+        if disc > 0.0:
+            t0, t1 = sorted(((-b2 - math.sqrt(disc)) / a2, (-b2 + math.sqrt(disc)) / a2))
+            pieces = [(-INF, None, t0, normal(t0)), (t1, normal(t1), INF, None)]
+        else:
+            pieces = [EVERYWHERE]
+    else:
+        pieces = [quadric(a2, b2, c2, normal)]
+    return sorted((s for piece in pieces for s in meet([between, piece], obj)), key=lambda s: s.t_in)
+
+
+def rounded_box_spans(node, o: Vec3, d: Vec3, obj: int) -> Spans:
+    """The inner box (half size b - r) swept by a ball of radius r: three boxes grown by r along
+    one axis each, a tube along each of the 12 edges, a ball at each of the 8 corners."""
+    c, r = node.center, node.radius
+    inner = tuple(h - r for h in node.half_size)
+    parts = []
+    for k in range(3):
+        grown = tuple(inner[j] + (r if j == k else 0.0) for j in range(3))
+        parts.append(aabb(tuple(c[j] - grown[j] for j in range(3)), tuple(c[j] + grown[j] for j in range(3)),
+                          o, d, obj))
+    corners = [tuple(c[j] + sx * inner[j] for j, sx in enumerate(signs)) for signs in itertools.product((-1, 1),
+                                                                                                        repeat=3)]
+    for p, q in itertools.combinations(corners, 2):
+        if sum(p[j] != q[j] for j in range(3)) == 1:  # an edge
+            parts.append(capped_tube(p, q, r, o, d, obj))
+    parts += [meet([ball(p, r, o, d)], obj) for p in corners]
+    return union_all(parts)
+
+
+def ellipsoid_spans(node, o: Vec3, d: Vec3, obj: int) -> Spans:
+    """|(p - c) / radii| < 1: the unit ball, in coordinates squashed by the radii."""
+    c, radii = node.center, node.radii
+    w = tuple((o[k] - c[k]) / radii[k] for k in range(3))
+    e = tuple(d[k] / radii[k] for k in range(3))
+
+    def normal(t: float) -> Vec3:
+        return _unit(tuple((w[k] + t * e[k]) / radii[k] for k in range(3)))
+
+    return meet([quadric(dot(e, e), dot(w, e), dot(w, w) - 1.0, normal)], obj)
+
+
+def octahedron_spans(node, o: Vec3, d: Vec3, obj: int) -> Spans:
+    """|x| + |y| + |z| < s: four slabs, -s < (+-x +-y + z) < s."""
+    third = 1.0 / math.sqrt(3.0)
+    w = tuple(o[k] - node.center[k] for k in range(3))
+    half = node.size * third
+    normals = [(sx * third, sy * third, third) for sx in (-1, 1) for sy in (-1, 1)]
+    return meet([slab(n, -half, half, w, d) for n in normals], obj)
 
 
 def union(a: Spans, b: Spans) -> Spans:

@@ -1,7 +1,8 @@
 """The cost of a picture, counted: primitive SDF evaluations per pixel, in both engines.
 
 Every evaluation of a primitive (a sphere, a box, a plane, a torus) is counted once, and
-so is every box test of culling (cull.py), by what asked for it:
+so is every box test of culling (cull.py) and every shadow ray's escape (escape.py), by
+what asked for it:
 
     primary      the march of the ray through the pixel
     normal       the central differences of the normal, at every hit
@@ -24,6 +25,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from .. import escape
 from ..compile import scene_root
 from ..cull import GLSL_BOUND, box_distance
 from ..engines.glsl import Generator
@@ -79,18 +81,39 @@ def reference_costs(scene: Scene) -> np.ndarray:
 
         return set_then_call
 
+    def escaped(march):
+        if escape.for_rays(scene) is None:
+            return march
+
+        def escaped_then_marched(*args):  # render._lit_colour computed where the ray may stop
+            counter.counts[3] += 1
+            return march(*args)
+
+        return escaped_then_marched
+
     def bounces(o, d, t, march, surface, max_bounces, background):
-        return reflect.follow_mirrors(o, d, t, phase(3, march), surface, max_bounces, background)
+        return reflect.follow_mirrors(o, d, t, phase(3, escaped(march)), surface, max_bounces, background)
+
+    def shadow_ray(f):
+        if escape.plan(scene) is None:
+            return phase(2, f)
+
+        def escaped_then_marched(*args):  # render._shadow computed where the ray may stop
+            counter.counts[2] += 1
+            return phase(2, f)(*args)
+
+        return escaped_then_marched
 
     parts = Parts(sdf=counted_distance(scene_root(scene), counter),
-                  estimate_normal=phase(1, light.estimate_normal), hard_shadow=phase(2, light.hard_shadow),
-                  soft_shadow=phase(2, light.soft_shadow), follow_mirrors=bounces)
+                  estimate_normal=phase(1, light.estimate_normal), hard_shadow=shadow_ray(light.hard_shadow),
+                  soft_shadow=shadow_ray(light.soft_shadow), follow_mirrors=bounces)
     shader, view = make_shader(scene, parts), view_of(scene)
+    primary_escape = int(escape.for_rays(scene) is not None and scene.render.shading != "steps")
     r = scene.render
     out = np.zeros((r.height, r.width, 4), dtype=np.int64)
     for j in range(r.height):
         for i in range(r.width):
-            counter.counts[:] = [0, 0, 0, 0]
+            counter.counts[:] = [primary_escape, 0, 0, 0]  # render.make_shader computed where it may stop
             counter.phase = 0
             shader(*view.ray(i, j))
             out[j, i] = counter.counts
@@ -107,7 +130,7 @@ class CountingGenerator(Generator):
     PHASE_AT: ClassVar[dict[str, int]] = {  # where each phase starts, in the templates' text
         "real h = u_normal_epsilon;\n": 1,
         "    real hit = 0.25 * delta;\n": 2,
-        "        Hit h = march(o, d, path);\n": 3,
+        "        d = reflect_ray(d, n);\n": 3,
     }
 
     def source(self) -> str:
@@ -115,6 +138,9 @@ class CountingGenerator(Generator):
         text = super().source()
         first = GLSL_BOUND.strip("\n").split("\n")[0] + "\n"
         text = text.replace(first, first + "    g_cost[g_phase] += 1.0;\n")
+        first = escape.GLSL.strip("\n").split("\n")[0] + "\n"
+        for name, k in (("shadow_escape", "2"), ("ray_escape", "g_phase")):
+            text = text.replace(first.replace("NAME", name), first.replace("NAME", name) + f"    g_cost[{k}] += 1.0;\n")
         head = "vec4 g_cost = vec4(0.0);\nint g_phase = 0;\n"
         text = text.replace("layout(location = 1) out vec4 out_aux;", "layout(location = 1) out vec4 out_aux;\n"
                             + COST_OUTPUT + head, 1)

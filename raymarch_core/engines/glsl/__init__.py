@@ -25,6 +25,7 @@ GL_ARB_gpu_shader_fp64) and double literals, for verification against float64.
 
 from __future__ import annotations
 
+from ... import escape
 from ...compile import scene_root, used_materials
 from ...scene import Scene
 from .templates import (
@@ -129,7 +130,17 @@ class Generator:
     def shadow_parts(self) -> list[str]:
         if not self.has_shadows:
             return []
-        return [HARD_SHADOW if self.scene.render.shadows == "hard" else SOFT_SHADOW]
+        parts = [HARD_SHADOW if self.scene.render.shadows == "hard" else SOFT_SHADOW]
+        way_out = escape.plan(self.scene)
+        if way_out is not None:
+            parts.append(escape.glsl(way_out, self.scene.render.shadows == "soft", self.lit))
+        return parts
+
+    def shadow_reach(self) -> str:
+        """How far a shadow ray marches: to the light, or where it has left the scene (escape.py)."""
+        if escape.plan(self.scene) is None:
+            return "t_max"
+        return "min(t_max, shadow_escape(origin, l, 0.25 * delta))"
 
     def hit_and_miss(self, lit_colour: str) -> tuple[str, str]:
         """The colour expressions of a hit and of a miss (render._hit_colour)."""
@@ -149,7 +160,7 @@ class Generator:
         if material:
             parts.append(self.when("material", "".join(self.tree.functions[distance_functions:])
                                    + self.material_constants() + material))
-        parts += [CAMERA, self.march()]
+        parts += [CAMERA, *self.march_parts()]
         if self.needs("normal"):
             parts.append(self.when("normal", NORMAL))
         if self.needs("shade_normal"):
@@ -164,7 +175,8 @@ class Generator:
 
     def main(self, lit_colour: str) -> str:
         hit, miss = self.hit_and_miss(lit_colour)
-        return MAIN.replace("MISS_COLOUR", miss).replace("HIT_COLOUR", hit)
+        escapes = escape.for_rays(self.scene) is not None and self.scene.render.shading != "steps"
+        return reach("PRIMARY_REACH", escapes) + MAIN.replace("MISS_COLOUR", miss).replace("HIT_COLOUR", hit)
 
     # --- materials and lights as constants -----------------------------------------
     def material_constants(self) -> str:
@@ -194,7 +206,7 @@ class Generator:
         return (f"    {{  // light {k}: {light.type}\n{find_l}"
                 "        real n_dot_l = dot(n, l);\n"
                 "        if (n_dot_l > 0.0) {\n"
-                + self.shadowed("            real s = shadow(origin, l, t_max, delta);\n",
+                + self.shadowed(f"            real s = shadow(origin, l, {self.shadow_reach()}, delta);\n",
                                 "            real s = 1.0;\n")
                 + "            real spec = MAT_SPECULAR[m] > 0.0 ? "
                 "MAT_SPECULAR[m] * blinn_phong(n, l, v, MAT_SHININESS[m]) : 0.0;\n"
@@ -223,14 +235,29 @@ class Generator:
     def surface_parts(self, parts: list[str]) -> str:
         """The mirror loop, or one lit surface; returns the hit's colour expression."""
         if self.has_mirrors:
-            parts.append(MIRRORS)
+            parts.append(self.mirrors())
             return "follow_mirrors(o, d, hit.t)"
         parts.append(LIT_SURFACE)
         return "lit_surface(p, d, hit.t)"
 
+    def mirrors(self) -> str:
+        """The mirror loop, its bounce rays marched as far as BOUNCE_REACH (escape.for_rays)."""
+        return reach("BOUNCE_REACH", escape.for_rays(self.scene) is not None) + MIRRORS
+
+    def march_parts(self) -> list[str]:
+        """The march, and where a primary or bounce ray may stop (escape.for_rays)."""
+        way_out = escape.for_rays(self.scene)
+        return [self.march()] + ([] if way_out is None else [escape.glsl(way_out, False, self.lit, "ray_escape")])
+
     def shadowed(self, text: str, otherwise: str = "") -> str:
         """``text`` where shadow rays are marched, else ``otherwise``."""
         return text if self.has_shadows else otherwise
+
+
+def reach(name: str, escapes: bool) -> str:
+    """How far a ray is marched: max_distance, or less where it has left the scene (escape.py)."""
+    far = "min(u_max_distance, ray_escape(o, d, u_epsilon))" if escapes else "u_max_distance"
+    return f"#define {name} {far}\n"
 
 
 def counts(max_steps: int, max_bounces: int | None) -> str:

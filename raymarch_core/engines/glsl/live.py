@@ -21,9 +21,10 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from ... import escape
 from ...compile import used_materials
 from ...scene import SHADINGS, Scene
-from . import Generator, counts
+from . import Generator, counts, reach
 from .templates import (
     HARD_SHADOW,
     HIT_COLOURS,
@@ -152,7 +153,31 @@ class LiveGenerator(Generator):
     def shadow_parts(self) -> list[str]:
         if not self.has_shadows:
             return []
-        return [guard("defined(SHADOWS_HARD)", HARD_SHADOW), guard("defined(SHADOWS_SOFT)", SOFT_SHADOW)]
+        parts = [guard("defined(SHADOWS_HARD)", HARD_SHADOW), guard("defined(SHADOWS_SOFT)", SOFT_SHADOW)]
+        way_out = escape.plan(self.scene)
+        if way_out is not None:
+            parts.append(f"#if defined(SHADOWS_SOFT)\n{escape.glsl(way_out, True, self.lit)}"
+                         f"#elif defined(SHADOWS_HARD)\n{escape.glsl(way_out, False, self.lit)}#endif\n")
+        return parts
+
+    def escapes(self) -> bool:
+        """Whether rays escape (escape.for_rays) where the page marches plainly (no RELAXED)."""
+        return escape.for_rays(self.scene.with_render(relaxation=1.0)) is not None
+
+    def march_parts(self) -> list[str]:
+        parts = [self.march()]
+        if self.escapes() and not self.scene.render.enhanced_step:
+            way_out = escape.for_rays(self.scene.with_render(relaxation=1.0))
+            parts.append(guard("defined(RELAXED)", "", escape.glsl(way_out, False, self.lit, "ray_escape")))
+        return parts
+
+    def reach(self, name: str, also_not: str = "") -> str:
+        if not self.escapes() or self.scene.render.enhanced_step:
+            return reach(name, False)
+        return guard("defined(RELAXED)" + also_not, reach(name, False), reach(name, True))
+
+    def mirrors(self) -> str:
+        return self.reach("BOUNCE_REACH") + MIRRORS
 
     def shadowed(self, text: str, otherwise: str = "") -> str:
         if not self.has_shadows:
@@ -163,7 +188,7 @@ class LiveGenerator(Generator):
         if not self.has_mirrors:
             parts.append(LIT_SURFACE)
             return "lit_surface(p, d, hit.t)"
-        parts.append(guard("defined(MIRRORS)", MIRRORS, LIT_SURFACE))
+        parts.append(guard("defined(MIRRORS)", self.mirrors(), LIT_SURFACE))
         return ""
 
     def main(self, lit_colour: str) -> str:
@@ -181,7 +206,8 @@ class LiveGenerator(Generator):
             hits.append(f"#{'if' if k == 0 else 'elif'} defined(SHADING_{shading.upper()})\n{body}")
         steps = "        vec3r miss = " + HIT_COLOURS["steps"] + ";\n"
         background = "        vec3r miss = u_background;\n"
-        text = MAIN.replace("    vec3r colour = HIT_COLOUR;\n", "".join(hits) + "#endif\n")
+        text = self.reach("PRIMARY_REACH", " || defined(SHADING_STEPS)") + MAIN.replace(
+            "    vec3r colour = HIT_COLOUR;\n", "".join(hits) + "#endif\n")
         return text.replace("        vec3r miss = MISS_COLOUR;\n", guard("defined(SHADING_STEPS)", steps, background))
 
 

@@ -67,13 +67,13 @@ struct Hit { real t; int steps; int status; };
 
 
 MARCH = HIT_STRUCT + """
-Hit march(vec3r o, vec3r d, real t_before) {  // march.march
+Hit march(vec3r o, vec3r d, real t_before, real t_far) {  // march.march
     real t = 0.0;
     for (int step = 1; step <= MAX_STEPS; ++step) {
         real dist = scene_sdf(o + t * d);
         if (dist < THRESHOLD) return Hit(t, step, HIT);
         t += dist;
-        if (t >= u_max_distance) return Hit(t, step, MISS);
+        if (t >= t_far) return Hit(t, step, MISS);
     }
     return Hit(t, MAX_STEPS, OUT_OF_STEPS);
 }
@@ -81,7 +81,7 @@ Hit march(vec3r o, vec3r d, real t_before) {  // march.march
 
 
 MARCH_OVERLAPPING = HIT_STRUCT + """
-Hit march(vec3r o, vec3r d, real t_before) {  // march.MIRRORED
+Hit march(vec3r o, vec3r d, real t_before, real t_far) {  // march.MIRRORED
     bool longer_steps = LONGER_STEPS;
     real t = 0.0;
     real step_length = 0.0;
@@ -98,7 +98,7 @@ Hit march(vec3r o, vec3r d, real t_before) {  // march.MIRRORED
         step_length = longer_steps ? LONGER : dist;
         d_prev = dist;
         t += step_length;
-        if (t >= u_max_distance) return Hit(t, evaluation, MISS);
+        if (t >= t_far) return Hit(t, evaluation, MISS);
     }
     return Hit(t, MAX_STEPS, OUT_OF_STEPS);
 }
@@ -217,7 +217,7 @@ vec3r follow_mirrors(vec3r o, vec3r d, real t) {  // reflect.follow_mirrors
         w *= rho;
         o = p + delta * n;
         d = reflect_ray(d, n);
-        Hit h = march(o, d, path);
+        Hit h = march(o, d, path, BOUNCE_REACH);
         if (h.status != HIT) break;
         t = h.t;
     }
@@ -230,7 +230,7 @@ MAIN = """
 void main() {
     vec3r o = u_origin;
     vec3r d = primary_direction();
-    Hit hit = march(o, d, 0.0);
+    Hit hit = march(o, d, 0.0, PRIMARY_REACH);
     if (hit.status != HIT) {
         vec3r miss = MISS_COLOUR;
         out_colour = vec4(vec3(miss), 0.0);

@@ -1,0 +1,178 @@
+"""Where a shadow ray, a primary ray or a ray after a mirror bounce can stop marching: past
+every surface it could still meet.
+
+A shadow ray from o along the unit vector l meets only what the scene holds.  When each
+top-level object is either
+
+* *bounded below* by its box (``Node.bounded_below``: the distance is never below the
+  box's, so never below the distance to a sphere around the boxes), or
+* a half-space, whose distance along the ray is the straight line a + b t
+  (``Node.halfspace``),
+
+then past a ``t_escape`` that follows from that sphere and those planes alone, no sample
+can be a surface, and, for a soft shadow, no sample can lower the penumbra: the ray may
+stop there (``t_max = min(t_max, t_escape)``) and the result is the same.  Both engines
+compute it once per ray (``t_escape`` here, ``GLSL`` in the shader), and
+checks/cost.py counts it as one evaluation.
+
+With w = o - c, t_c = -w.l (the ray's closest approach to the sphere's centre c) and
+h^2 = |w|^2 - t_c^2, the distance to the sphere of radius R is rho(t) - R with
+rho(t)^2 = h^2 + (t - t_c)^2:
+
+* hard shadows (a sample is a surface when f < hit): past the exit of the sphere of
+  radius R + hit, t_c + sqrt((R + hit)^2 - h^2), rho only grows; a plane is safe once
+  a + b t >= hit with b >= 0 (the ray recedes from it); a ray nearing a plane never escapes;
+* soft shadows (S = min(1, min k f / t)): a sample can lower S only if k f / t < 1.
+  For the sphere, k (rho(t) - R) >= t holds for every t past the larger root of
+  (k^2 - 1) t^2 - 2 (k^2 t_c + k R) t + k^2 (|w|^2 - R^2) = 0 (for k > 1); for a plane,
+  k (a + b t) >= t for every later t needs k b >= 1, then t >= -k a / (k b - 1).
+  The hard rule's exit is kept as well.
+
+A primary ray, and a ray after a mirror bounce, follow the hard rule with hit = epsilon:
+past its escape a ray can only miss, so its march ends there as a miss (``for_rays``: with
+the plain march).  The picture is unchanged; the steps a missing ray took are fewer, so the
+"steps" shading, whose picture is the count, marches its primary rays to max_distance.
+
+A scene with any other top-level object (an unbounded node that is not a plane, or one
+whose value may dip below its box's) gets no escape: ``plan`` returns None.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import inf, sqrt
+
+from .cull import enclosing, placed_box
+from .scene import Scene
+from .transform import placed_halfspace
+from .vec import Vec3
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What a shadow ray may leave: a sphere around the bounded objects (radius 0: none),
+    and the planes, each as (unit normal, offset): distance n . p + offset."""
+
+    centre: Vec3
+    radius: float
+    planes: tuple[tuple[Vec3, float], ...]
+
+
+def plan(scene: Scene) -> Plan | None:
+    """The scene's escape plan, or None where an object allows none (see the module text)."""
+    boxes, planes = [], []
+    for obj in scene.objects:
+        box, exact = placed_box(obj)
+        halfspace = placed_halfspace(obj)
+        if exact:
+            boxes.append(box)
+        elif halfspace is not None:
+            planes.append(halfspace)
+        else:
+            return None
+    if not boxes and not planes:
+        return None
+    if not boxes:
+        return Plan((0.0, 0.0, 0.0), 0.0, tuple(planes))
+    lo, hi = enclosing(boxes)
+    centre = tuple(0.5 * (lo[k] + hi[k]) for k in range(3))
+    radius = 0.5 * sqrt(sum((hi[k] - lo[k]) ** 2 for k in range(3)))
+    return Plan(centre, radius, tuple(planes))
+
+
+def t_escape(p: Plan, o: Vec3, l: Vec3, hit: float, k: float | None) -> float:
+    """The t past which the shadow ray o + t l can stop: hard shadows with k None, soft with k.
+    (A primary or bounce ray is a hard one with hit = epsilon: see ``for_rays``.)"""
+    t_out = 0.0
+    for n, offset in p.planes:
+        a = n[0] * o[0] + n[1] * o[1] + n[2] * o[2] + offset
+        b = n[0] * l[0] + n[1] * l[1] + n[2] * l[2]
+        if b <= 0.0:
+            if b < 0.0 or a < hit:
+                return inf
+        else:
+            t_out = max(t_out, (hit - a) / b)
+        if k is not None:
+            slope = k * b - 1.0
+            if slope <= 0.0:
+                if slope < 0.0 or a < 0.0:
+                    return inf
+            else:
+                t_out = max(t_out, -k * a / slope)
+    if p.radius == 0.0:
+        return t_out
+    w = (o[0] - p.centre[0], o[1] - p.centre[1], o[2] - p.centre[2])
+    t_c = -(w[0] * l[0] + w[1] * l[1] + w[2] * l[2])
+    w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
+    reach = p.radius + hit
+    inside = reach * reach - (w2 - t_c * t_c)
+    if inside > 0.0:
+        t_out = max(t_out, t_c + sqrt(inside))
+    if k is not None:
+        if k <= 1.0:
+            return inf
+        a2 = k * k - 1.0
+        b2 = k * k * t_c + k * p.radius
+        disc = b2 * b2 - a2 * k * k * (w2 - p.radius * p.radius)
+        if disc > 0.0:
+            t_out = max(t_out, (b2 + sqrt(disc)) / a2)
+    return t_out
+
+
+def for_rays(scene: Scene) -> Plan | None:
+    """The plan for primary and bounce rays, where it is exact: with the plain march (an
+    over-relaxed or enhanced step may jump past t_escape, then step back before it) and an
+    absolute epsilon, the hit threshold of hard shadows' rule."""
+    r = scene.render
+    if r.relaxation != 1.0 or r.enhanced_step or r.relative_epsilon:
+        return None
+    return plan(scene)
+
+
+GLSL = """
+real NAME(vec3r o, vec3r l, real hit) {  // escape.t_escape
+    real t_out = 0.0;
+PLANES    vec3r w = o - ESCAPE_CENTRE;
+    real t_c = -dot(w, l);
+    real w2 = dot(w, w);
+    real reach = ESCAPE_RADIUS + hit;
+    real inside = reach * reach - (w2 - t_c * t_c);
+    if (inside > 0.0) t_out = max(t_out, t_c + sqrt(inside));
+SOFT    return t_out;
+}
+"""
+
+GLSL_PLANE = """    {{
+        real a = dot({n}, o) + {offset};
+        real b = dot({n}, l);
+        if (b <= 0.0) {{
+            if (b < 0.0 || a < hit) return real(1e30);
+        }} else t_out = max(t_out, (hit - a) / b);
+SOFT_PLANE    }}
+"""
+
+GLSL_SOFT_PLANE = """        real slope = u_soft_k * b - 1.0;
+        if (slope <= 0.0) {
+            if (slope < 0.0 || a < 0.0) return real(1e30);
+        } else t_out = max(t_out, -u_soft_k * a / slope);
+"""
+
+GLSL_SOFT_SPHERE = """    if (u_soft_k <= 1.0) return real(1e30);
+    real k2 = u_soft_k * u_soft_k;
+    real a2 = k2 - 1.0;
+    real b2 = k2 * t_c + u_soft_k * ESCAPE_RADIUS;
+    real disc = b2 * b2 - a2 * k2 * (w2 - ESCAPE_RADIUS * ESCAPE_RADIUS);
+    if (disc > 0.0) t_out = max(t_out, (b2 + sqrt(disc)) / a2);
+"""
+
+
+def glsl(p: Plan, soft: bool, lit, name: str = "shadow_escape") -> str:
+    """t_escape for the shader, as the function ``name``, with the plan's numbers written in."""
+    planes = "".join(GLSL_PLANE.format(n=lit.vec(n), offset=lit.num(offset))
+                     .replace("SOFT_PLANE", GLSL_SOFT_PLANE if soft else "") for n, offset in p.planes)
+    text = GLSL.replace("PLANES", planes).replace("SOFT", GLSL_SOFT_SPHERE if soft else "")
+    if p.radius == 0.0:  # no bounded object: the planes alone
+        start = text.index("    vec3r w = o")
+        text = text[:start] + "    return t_out;\n}\n"
+    text = text.replace("NAME", name).replace("ESCAPE_CENTRE", lit.vec(p.centre))
+    return text.replace("ESCAPE_RADIUS", lit.num(p.radius))

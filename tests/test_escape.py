@@ -1,0 +1,146 @@
+"""A shadow ray's escape (escape.py) is exact: past it, no sample of the scene is a surface and
+none lowers a soft shadow's penumbra, so stopping there leaves every picture unchanged."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import random
+
+import numpy as np
+import pytest
+
+from raymarch_core import escape
+from raymarch_core.compile import compile_distance, scene_root
+from raymarch_core.paths import STRESS, lesson_scenes
+from raymarch_core.render import render
+from raymarch_core.scene import load_scene
+from raymarch_core.transform import placed_halfspace, transformed
+from raymarch_core.vec import normalize
+
+SCENES = [*lesson_scenes(), *sorted(STRESS.glob("*.toml"))]
+PLANNED = [p for p in SCENES if escape.plan(load_scene(p)) is not None]
+SHADOWED = [p for p in PLANNED if load_scene(p).lights and load_scene(p).render.shadows != "none"]
+
+
+def rays(seed: int, n: int, spread: float, centre=(0.0, 0.0, 0.0)):
+    rng = random.Random(seed)
+    for _ in range(n):
+        o = tuple(c + rng.uniform(-spread, spread) for c in centre)
+        yield o, normalize(tuple(rng.gauss(0.0, 1.0) for _ in range(3)))
+
+
+def violations(sdf, way_out, o, l, hit, k):
+    """Samples past the escape that would be a surface, or lower a penumbra below 1."""
+    t_escape = escape.t_escape(way_out, o, l, hit, k)
+    if math.isinf(t_escape):
+        return None
+    start = max(t_escape, 1e-3)
+    ts = [start + 0.01 * i for i in range(200)] + [start * 1.05 ** i for i in range(1, 240)]
+    bad = []
+    for t in ts:
+        f = sdf(o[0] + t * l[0], o[1] + t * l[1], o[2] + t * l[2])
+        if f < hit or (k is not None and k * f / t < 1.0 - 1e-9):
+            bad.append(t)
+    return bad
+
+
+def toward_lights(scene, o):
+    for light in scene.lights:
+        if light.type == "directional":
+            yield tuple(-c for c in light.direction)
+        else:
+            yield normalize(tuple(light.position[k] - o[k] for k in range(3)))
+
+
+def escapes_checked(scene, sdf, way_out, seed):
+    """(rays whose escape was finite, how many of them broke the rule), for hard and soft: random
+    rays, and rays toward the scene's lights (the ones a picture marches)."""
+    finite = broken = 0
+    for o, l in rays(seed, 120, max(3.0, 1.5 * way_out.radius), way_out.centre):
+        if sdf(*o) <= 0.0:
+            continue
+        for direction in (l, *toward_lights(scene, o)):
+            for k in (None, 2.0, 8.0, 32.0):
+                bad = violations(sdf, way_out, o, direction, 0.001, k)
+                if bad is not None:
+                    finite += 1
+                    broken += bool(bad)
+    return finite, broken
+
+
+@pytest.mark.parametrize("path", PLANNED, ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_past_the_escape_nothing_is_hit_and_no_penumbra_falls(path):
+    scene = load_scene(path)
+    sdf = compile_distance(scene_root(scene))
+    finite, broken = escapes_checked(scene, sdf, escape.plan(scene), 11)
+    assert broken == 0
+    assert finite >= 40  # the rule was tried on many rays that do escape
+
+
+def test_the_check_above_catches_a_sphere_too_small():
+    scene = load_scene(next(p for p in lesson_scenes() if p.stem == "soft_shadows"))
+    sdf = compile_distance(scene_root(scene))
+    right = escape.plan(scene)
+    wrong = dataclasses.replace(right, radius=0.5 * right.radius)
+    assert escapes_checked(scene, sdf, wrong, 11)[1] > 0
+
+
+def test_which_scenes_escape():
+    stems = {p.stem for p in PLANNED if p.parent.name.startswith("lesson")}
+    assert {"shadows", "soft_shadows", "mirrors", "smooth_blend", "sphere_union_cube"} <= stems
+    # an intersection's value may dip below its box's, an implicit torus is only a bound
+    assert not {"sphere_intersection_cube", "implicit_torus"} & stems
+
+
+def test_a_placed_plane_is_the_half_space_it_says():
+    from raymarch_core.sdf import Plane
+
+    plane = Plane(normal=normalize((0.2, 1.0, -0.3)), offset=0.4, scale=1.7, rotate=(20.0, -35.0, 50.0),
+                  translate=(0.3, -1.2, 2.0))
+    n, offset = placed_halfspace(plane)
+    f = transformed(plane, plane.distance())
+    for (x, y, z), _ in rays(5, 200, 5.0):
+        assert f(x, y, z) == pytest.approx(n[0] * x + n[1] * y + n[2] * z + offset, abs=1e-12)
+
+
+@pytest.mark.parametrize("path", PLANNED, ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_escaping_leaves_the_picture_unchanged_in_both_engines(path, monkeypatch):
+    """Colour, alpha and depth bit for bit in the reference; the steps of a miss may only fall."""
+    from raymarch_core.engines.gl import render_gl
+    from raymarch_core.image import frame_array
+
+    scene = load_scene(path).with_render(width=24, height=18)
+    escaped, escaped_gl = frame_array(render(scene, workers=1)), frame_array(render_gl(scene))
+    monkeypatch.setattr(escape, "plan", lambda scene: None)
+    marched, marched_gl = frame_array(render(scene, workers=1)), frame_array(render_gl(scene))
+    assert np.array_equal(escaped[..., :5], marched[..., :5])
+    assert np.abs(escaped_gl[..., :4] - marched_gl[..., :4]).max() <= 1e-6
+    hits = marched[..., 3] > 0.5
+    assert np.array_equal(escaped[..., 5][hits], marched[..., 5][hits])
+    assert (escaped[..., 5] <= marched[..., 5]).all()
+    if scene.render.shading == "steps":
+        assert np.array_equal(escaped[..., 5], marched[..., 5])  # its picture is the count
+
+
+def test_missing_rays_take_fewer_steps():
+    scene = load_scene(next(p for p in lesson_scenes() if p.stem == "sphere_mask")).with_render(width=32, height=24)
+    escaped = render(scene, workers=1)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(escape, "plan", lambda scene: None)
+        marched = render(scene, workers=1)
+    assert sum(escaped.channel("steps")) < 0.8 * sum(marched.channel("steps"))
+
+
+def test_the_shader_escapes_only_where_it_can():
+    from raymarch_core.engines.glsl import generate
+
+    soft = load_scene(next(p for p in lesson_scenes() if p.stem == "soft_shadows"))
+    assert "shadow_escape(origin, l, 0.25 * delta)" in generate(soft)
+    assert "u_soft_k <= 1.0" in generate(soft)
+    assert "u_soft_k" not in generate(soft.with_render(shadows="hard")).split("real shadow_escape")[1]
+    assert "shadow_escape" not in generate(soft.with_render(shadows="none"))
+    assert "#define PRIMARY_REACH min(u_max_distance, ray_escape(" in generate(soft)
+    for plain in (soft.with_render(shading="steps"), soft.with_render(relaxation=1.5)):
+        assert "#define PRIMARY_REACH u_max_distance" in generate(plain)
+    assert "ray_escape" not in generate(soft.with_render(relaxation=1.5))
