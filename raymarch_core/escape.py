@@ -29,9 +29,9 @@ rho(t)^2 = h^2 + (t - t_c)^2:
   The hard rule's exit is kept as well.
 
 A primary ray, and a ray after a mirror bounce, follow the hard rule with hit = epsilon:
-past its escape a ray can only miss, so its march ends there as a miss (``for_rays``: with
-the plain march).  The picture is unchanged; the steps a missing ray took are fewer, so the
-"steps" shading, whose picture is the count, marches its primary rays to max_distance.
+past its escape a ray can only miss, so its march ends there as a miss (``for_rays``).
+The picture is unchanged; the steps a missing ray took are fewer, so the "steps" shading,
+whose picture is the count, marches its primary rays to max_distance.
 
 A scene with any other top-level object (an unbounded node that is not a plane, or one
 whose value may dip below its box's) gets no escape: ``plan`` returns None.
@@ -120,11 +120,11 @@ def t_escape(p: Plan, o: Vec3, l: Vec3, hit: float, k: float | None) -> float:
 
 
 def for_rays(scene: Scene) -> Plan | None:
-    """The plan for primary and bounce rays, where it is exact: with the plain march (an
-    over-relaxed or enhanced step may jump past t_escape, then step back before it) and an
-    absolute epsilon, the hit threshold of hard shadows' rule."""
-    r = scene.render
-    if r.relaxation != 1.0 or r.enhanced_step or r.relative_epsilon:
+    """The plan for primary and bounce rays, where it is exact: with an absolute epsilon, the
+    hit threshold of hard shadows' rule (a relative one grows along the ray).  An over-relaxed
+    or enhanced march stops once a sample it has checked reaches t_escape with its sphere
+    (march._march_overlapping), never on a longer step that may still be taken back."""
+    if scene.render.relative_epsilon:
         return None
     return plan(scene)
 

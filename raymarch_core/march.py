@@ -20,6 +20,7 @@ epsilon * t, since far surfaces cover less of a pixel and need less precision).
 from __future__ import annotations
 
 from collections.abc import Callable
+from math import inf
 
 from .nodes import SDF
 
@@ -58,6 +59,7 @@ def march_relaxed(
     relative: bool = False,
     t_before: float = 0.0,
     omega: float = 1.6,
+    t_far: float = inf,
 ) -> tuple[float, int, int]:
     """Over-relaxed sphere tracing (Keinert et al. 2014, "Enhanced Sphere Tracing"), with an
     optional relative epsilon; with omega = 1 and ``relative`` False it is ``march``.
@@ -73,7 +75,7 @@ def march_relaxed(
     a step; a point is tested for a hit only once its sphere passed the overlap test.
     """
     return _march_overlapping(sdf, origin, direction, max_steps, epsilon, max_distance, relative, t_before,
-                              omega > 1.0, lambda d, d_prev, step: omega * d)
+                              omega > 1.0, lambda d, d_prev, step: omega * d, t_far)
 
 
 ENHANCED_SAFETY = 0.9
@@ -89,6 +91,7 @@ def march_enhanced(
     max_distance: float,
     relative: bool = False,
     t_before: float = 0.0,
+    t_far: float = inf,
 ) -> tuple[float, int, int]:
     """Sphere tracing with an enhanced step, after Bálint & Valasek 2018 ("Accelerating
     Sphere Tracing"): model the surface ahead as the plane the last two samples suggest,
@@ -109,15 +112,19 @@ def march_enhanced(
         return longer if longer > d else d
 
     return _march_overlapping(sdf, origin, direction, max_steps, epsilon, max_distance, relative, t_before,
-                              True, planar)
+                              True, planar, t_far)
 
 
 def _march_overlapping(sdf: SDF, origin, direction, max_steps: int, epsilon: float, max_distance: float,
                        relative: bool, t_before: float, longer_steps: bool,
-                       longer: Callable[[float, float, float], float]) -> tuple[float, int, int]:
+                       longer: Callable[[float, float, float], float], t_far: float = inf) -> tuple[float, int, int]:
     """The loop of march_relaxed and march_enhanced: step ``longer(d, d_prev, step)`` while
     successive unbounding spheres overlap (d_prev + d >= step); when they do not, go back to
-    the previous point, take the plain step from there, and march plainly from then on."""
+    the previous point, take the plain step from there, and march plainly from then on.
+
+    Past ``t_far`` the ray can only miss (escape.py): once a checked sample's sphere reaches
+    it, the ray is a miss (with t_far >= max_distance this changes nothing: the step that
+    follows reaches max_distance too)."""
     ox, oy, oz = origin
     dx, dy, dz = direction
     threshold = epsilon * t_before if relative else epsilon
@@ -134,6 +141,8 @@ def _march_overlapping(sdf: SDF, origin, direction, max_steps: int, epsilon: flo
             continue
         if d < threshold + grow * t:
             return t, evaluation, HIT
+        if t + d >= t_far:
+            return t + d, evaluation, MISS
         step = longer(d, d_prev, step) if longer_steps else d
         d_prev = d
         t += step

@@ -97,16 +97,17 @@ REFERENCE = Parts()
 
 def ray_marcher(scene: Scene, sdf: SDF, parts: Parts = REFERENCE) -> Callable[[Vec3, Vec3, float], tuple]:
     """march(origin, direction, path_before, reach=max_distance) with the scene's settings: the
-    lesson's march, or march_relaxed for over-relaxation or a relative epsilon."""
+    lesson's march (as far as ``reach``), or march_relaxed for over-relaxation or a relative
+    epsilon (a miss once a checked sample's sphere reaches ``reach``)."""
     r = scene.render
     if parts.march is not march or (r.relaxation == 1.0 and not r.relative_epsilon and not r.enhanced_step):
         step = parts.march
         return lambda o, d, before, reach=r.max_distance: step(sdf, o, d, r.max_steps, r.epsilon, reach)
     if r.enhanced_step:
         return lambda o, d, before, reach=r.max_distance: march_enhanced(
-            sdf, o, d, r.max_steps, r.epsilon, reach, r.relative_epsilon, before)
+            sdf, o, d, r.max_steps, r.epsilon, r.max_distance, r.relative_epsilon, before, reach)
     return lambda o, d, before, reach=r.max_distance: march_relaxed(
-        sdf, o, d, r.max_steps, r.epsilon, reach, r.relative_epsilon, before, r.relaxation)
+        sdf, o, d, r.max_steps, r.epsilon, r.max_distance, r.relative_epsilon, before, r.relaxation, reach)
 
 
 def make_shader(scene: Scene, parts: Parts = REFERENCE) -> Shader:

@@ -104,13 +104,20 @@ def test_a_placed_plane_is_the_half_space_it_says():
         assert f(x, y, z) == pytest.approx(n[0] * x + n[1] * y + n[2] * z + offset, abs=1e-12)
 
 
-@pytest.mark.parametrize("path", PLANNED, ids=lambda p: f"{p.parent.name}/{p.stem}")
-def test_escaping_leaves_the_picture_unchanged_in_both_engines(path, monkeypatch):
-    """Colour, alpha and depth bit for bit in the reference; the steps of a miss may only fall."""
+MARCHES = {"plain": {}, "relaxed": {"relaxation": 1.6}, "enhanced": {"enhanced_step": True}}
+CASES = [(p, "plain") for p in PLANNED] + [(p, kind) for p in PLANNED for kind in ("relaxed", "enhanced")
+                                            if p.parent.name.startswith("lesson")]
+
+
+@pytest.mark.parametrize(("path", "march"), CASES, ids=lambda v: v if isinstance(v, str) else
+                         f"{v.parent.name}/{v.stem}")
+def test_escaping_leaves_the_picture_unchanged_in_both_engines(path, march, monkeypatch):
+    """Colour, alpha and depth bit for bit in the reference, with each march; the steps of a
+    miss may only fall."""
     from raymarch_core.engines.gl import render_gl
     from raymarch_core.image import frame_array
 
-    scene = load_scene(path).with_render(width=24, height=18)
+    scene = load_scene(path).with_render(width=24, height=18, **MARCHES[march])
     escaped, escaped_gl = frame_array(render(scene, workers=1)), frame_array(render_gl(scene))
     monkeypatch.setattr(escape, "plan", lambda scene: None)
     marched, marched_gl = frame_array(render(scene, workers=1)), frame_array(render_gl(scene))
@@ -140,7 +147,7 @@ def test_the_shader_escapes_only_where_it_can():
     assert "u_soft_k <= 1.0" in generate(soft)
     assert "u_soft_k" not in generate(soft.with_render(shadows="hard")).split("real shadow_escape")[1]
     assert "shadow_escape" not in generate(soft.with_render(shadows="none"))
-    assert "#define PRIMARY_REACH min(u_max_distance, ray_escape(" in generate(soft)
-    for plain in (soft.with_render(shading="steps"), soft.with_render(relaxation=1.5)):
-        assert "#define PRIMARY_REACH u_max_distance" in generate(plain)
-    assert "ray_escape" not in generate(soft.with_render(relaxation=1.5))
+    for escaping in (soft, soft.with_render(relaxation=1.5), soft.with_render(enhanced_step=True)):
+        assert "#define PRIMARY_REACH min(u_max_distance, ray_escape(" in generate(escaping)
+    assert "#define PRIMARY_REACH u_max_distance" in generate(soft.with_render(shading="steps"))
+    assert "ray_escape" not in generate(soft.with_render(relative_epsilon=True))

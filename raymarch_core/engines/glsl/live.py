@@ -33,7 +33,6 @@ from .templates import (
     MARCH,
     MARCH_ENHANCED,
     MARCH_RELAXED,
-    MIRRORS,
     SOFT_SHADOW,
 )
 
@@ -160,24 +159,6 @@ class LiveGenerator(Generator):
                          f"#elif defined(SHADOWS_HARD)\n{escape.glsl(way_out, False, self.lit)}#endif\n")
         return parts
 
-    def escapes(self) -> bool:
-        """Whether rays escape (escape.for_rays) where the page marches plainly (no RELAXED)."""
-        return escape.for_rays(self.scene.with_render(relaxation=1.0)) is not None
-
-    def march_parts(self) -> list[str]:
-        parts = [self.march()]
-        if self.escapes() and not self.scene.render.enhanced_step:
-            way_out = escape.for_rays(self.scene.with_render(relaxation=1.0))
-            parts.append(guard("defined(RELAXED)", "", escape.glsl(way_out, False, self.lit, "ray_escape")))
-        return parts
-
-    def reach(self, name: str, also_not: str = "") -> str:
-        if not self.escapes() or self.scene.render.enhanced_step:
-            return reach(name, False)
-        return guard("defined(RELAXED)" + also_not, reach(name, False), reach(name, True))
-
-    def mirrors(self) -> str:
-        return self.reach("BOUNCE_REACH") + MIRRORS
 
     def shadowed(self, text: str, otherwise: str = "") -> str:
         if not self.has_shadows:
@@ -206,8 +187,9 @@ class LiveGenerator(Generator):
             hits.append(f"#{'if' if k == 0 else 'elif'} defined(SHADING_{shading.upper()})\n{body}")
         steps = "        vec3r miss = " + HIT_COLOURS["steps"] + ";\n"
         background = "        vec3r miss = u_background;\n"
-        text = self.reach("PRIMARY_REACH", " || defined(SHADING_STEPS)") + MAIN.replace(
-            "    vec3r colour = HIT_COLOUR;\n", "".join(hits) + "#endif\n")
+        escapes = escape.for_rays(self.scene) is not None
+        primary = guard("defined(SHADING_STEPS)", reach("PRIMARY_REACH", False), reach("PRIMARY_REACH", escapes))
+        text = primary + MAIN.replace("    vec3r colour = HIT_COLOUR;\n", "".join(hits) + "#endif\n")
         return text.replace("        vec3r miss = MISS_COLOUR;\n", guard("defined(SHADING_STEPS)", steps, background))
 
 

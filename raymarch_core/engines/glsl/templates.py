@@ -95,10 +95,11 @@ Hit march(vec3r o, vec3r d, real t_before, real t_far) {  // march.MIRRORED
             continue;
         }
         if (dist < THRESHOLD) return Hit(t, evaluation, HIT);
+        if (t + dist >= t_far) return Hit(t + dist, evaluation, MISS);
         step_length = longer_steps ? LONGER : dist;
         d_prev = dist;
         t += step_length;
-        if (t >= t_far) return Hit(t, evaluation, MISS);
+        if (t >= u_max_distance) return Hit(t, evaluation, MISS);
     }
     return Hit(t, MAX_STEPS, OUT_OF_STEPS);
 }
