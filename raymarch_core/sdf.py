@@ -317,3 +317,9 @@ def _across_z(x: float, y: float, z: float) -> tuple[float, float, float]:
 
 _splitters = {"x": _across_x, "y": _across_y, "z": _across_z}
 """q -> (the two coordinates across the torus axis, the coordinate along it)."""
+
+
+def splitter(axis: str):
+    """q -> (the two coordinates across ``axis``, the coordinate along it): a round shape's
+    2D problem (the torus here; the cylinder and cone of shapes.py)."""
+    return _splitters[axis]

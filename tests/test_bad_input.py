@@ -24,7 +24,7 @@ BAD = [
     (HEAD + "colour = 1\n", "camera.colour", "unknown key"),
     (HEAD + "[render]\nshadow = \"soft\"\n", "render.shadow", "unknown key"),
     (HEAD + SPHERE + "radius = 1.0\nradiuss = 2.0\n", "objects[0].radiuss", "unknown key"),
-    (HEAD + '[[objects]]\ntype = "cone"\n', "objects[0].type", "one of sphere, box, plane, torus"),
+    (HEAD + '[[objects]]\ntype = "pyramid"\n', "objects[0].type", "one of sphere, box, plane, torus"),
     (HEAD + SPHERE + 'radius = "big"\n', "objects[0].radius", "a number"),
     (HEAD + SPHERE.replace("[0.0, 0.0, 0.0]", "[0.0, 0.0]") + "radius = 1.0\n", "objects[0].center",
      "an array of 3 numbers"),
