@@ -253,6 +253,41 @@ def check_epsilon_zero(run: Run) -> Result:
     return ok, f"{int(run.hit.sum())} pixels hit, none beyond the surface" if ok else "a hit overshot the surface"
 
 
+def check_turn_bound(run: Run, step: float = 0.005, grid: tuple[int, int] = (24, 18)) -> Result:
+    """Twist's bound (operators.Turn): against fine steps on a grid of pixel rays, the march
+    never ends beyond the first crossing nor misses one; the undivided twist does."""
+    from ..compile import compile_distance, scene_root
+
+    sign = compile_distance(scene_root(run.scene))
+    view = view_of(run.scene)
+    h, w = run.hit.shape
+    pixels = [(i * w // grid[0], j * h // grid[1]) for j in range(grid[1]) for i in range(grid[0])]
+    truth = {}
+    far = 2.0 * math.dist(run.scene.camera.position, run.scene.camera.target)
+    for i, j in pixels:
+        o, d = view.ray(i, j)
+        t = 0.0
+        while t < far and sign(*(o[k] + t * d[k] for k in range(3))) > 0.0:
+            t += step
+        truth[(i, j)] = t if t < far else None
+
+    def passed_through(pixels_of: np.ndarray) -> int:
+        bad = 0
+        for (i, j), t in truth.items():
+            hit, z = pixels_of[j, i, 3] > 0.5, pixels_of[j, i, 4]
+            bad += t is not None and (not hit or z > t + step + 1e-3)
+        return bad
+
+    divided = passed_through(run.pixels)
+    naive = Scene(run.scene.camera, run.scene.render, run.scene.lights, run.scene.materials,
+                  tuple(replace(o, divide=False) if hasattr(o, "divide") else o for o in run.scene.objects))
+    undivided = passed_through(frame_array(run.again(naive)))
+    found = sum(t is not None for t in truth.values())
+    ok = divided == 0 and undivided > 0 and found >= len(truth) // 8
+    return ok, (f"of {len(truth)} rays ({found} meet the surface), {divided} pass through it divided by L, "
+                f"{undivided} undivided")
+
+
 def nothing_else(run: Run) -> Result:
     return True, "no NaN or infinity (checked for every case)"
 
@@ -284,6 +319,7 @@ CASES = [
     Case("soft_k_tiny", check_soft_tiny),
     Case("max_steps_1", check_one_step),
     Case("epsilon_0", check_epsilon_zero, float32_parity=False),
+    Case("twist_bound", check_turn_bound),
 ]
 CASE_NAMES = [c.name for c in CASES]
 

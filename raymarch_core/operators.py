@@ -1,0 +1,463 @@
+"""Lesson 6, part 2: operators that change one shape.
+
+Each takes exactly one child.  Two kinds:
+
+* on the distance:  ``round`` (d - r: the surface pushed out by r, its edges rounded) and
+  ``onion`` (|d| - t: a shell of thickness 2t around the surface);
+* on the point (the child is evaluated somewhere else):  ``mirror`` (fold p across axis
+  planes), ``elongate`` (stretch the child along the axes), ``twist`` and ``bend`` (turn
+  the point about an axis by an angle that grows along the shape).
+
+A distance-preserving map keeps an exact child exact.  ``twist`` and ``bend`` are not
+distance-preserving: they stretch space by up to L, their Lipschitz constant, so the
+child's value there can be L times the true distance, and a march that steps by it
+overshoots.  Dividing by L makes it a bound again (see Twist).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from math import cos, radians, sin, sqrt
+from typing import ClassVar
+
+from .nodes import CHILDREN, SDF, Bounds, Node, register
+from .schema import KeyPathError, choice, positive, vec3
+from .shapes import SWIZZLE, Cylinder
+
+AXIS = choice("x", "y", "z")
+EXAMPLE_CHILD = {"type": "box", "center": [0.0, 0.0, 0.0], "half_size": [0.5, 0.3, 0.4]}
+
+
+@dataclass(frozen=True, kw_only=True)
+class Unary(Node):
+    """An operator on one child; the material is the child's."""
+
+    ARITY: ClassVar = (1, 1)
+
+    def sample(self, children: tuple, material: int):
+        """The distance closure, fed with the child's distance; the material the child gave there."""
+        child = children[0]
+        seen = [0]
+
+        def child_distance(x: float, y: float, z: float) -> float:
+            d, seen[0] = child(x, y, z)
+            return d
+
+        f = self.distance((child_distance,))
+
+        def sample(x: float, y: float, z: float) -> tuple[float, int]:
+            return f(x, y, z), seen[0]
+
+        return sample
+
+    # --- the GLSL face: statements making the point q, the child at q is d, then an expression
+    def glsl_point(self, p: str, lit) -> tuple[str, str]:
+        """(statements making the point the child is evaluated at, its name)."""
+        return "", p
+
+    def glsl_after(self, lit) -> str:
+        """The result, as an expression of the child's distance ``d`` (and ``p``)."""
+        return "d"
+
+    def glsl_body(self, p: str, children: list[str], lit) -> str:
+        prelude, q = self.glsl_point(p, lit)
+        return f"{prelude}    real d = {children[0]}({q});\n    return {self.glsl_after(lit)};\n"
+
+    def glsl_sample_body(self, p: str, children: list[str], material: str, lit) -> str:
+        prelude, q = self.glsl_point(p, lit)
+        return (f"{prelude}    vec2r s = {children[0]}({q});\n    real d = s.x;\n"
+                f"    return vec2r({self.glsl_after(lit)}, s.y);\n")
+
+    def level_set_mesh(self, ctx, children: list, pad: float):
+        """A mesh of the zero set, in a box around the child's mesh padded by ``pad``."""
+        box = children[0].bounding_box()
+        pad += 8.0 * ctx.tolerance
+        plain = replace(self, scale=1.0, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0))
+        return ctx.level_set(plain, tuple(v - pad for v in box[:3]) + tuple(v + pad for v in box[3:]))
+
+    def padded(self, box: Bounds, pad: float) -> Bounds:
+        if box is None:
+            return None
+        return (tuple(v - pad for v in box[0]), tuple(v + pad for v in box[1]))
+
+
+def axis_list(value, path: str) -> tuple[str, ...]:
+    """A non-empty list of distinct axes, "x", "y" or "z"."""
+    if not isinstance(value, list) or not value or len(set(map(str, value))) != len(value) or any(
+            v not in ("x", "y", "z") for v in value):
+        raise KeyPathError(path, 'a list of distinct axes, each "x", "y" or "z" (at least one)', value)
+    return tuple(value)
+
+
+def non_negative_vec3(value, path: str) -> tuple[float, float, float]:
+    v = vec3(value, path)
+    for k, c in enumerate(v):
+        if c < 0.0:
+            raise KeyPathError(f"{path}[{k}]", "a number >= 0", c)
+    return v
+
+
+# --- on the distance ---------------------------------------------------------------------
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Round(Unary):
+    """Round:  SDF(p) = d(p) - r.  The surface moves out by r and its edges become round.
+    Exact outside where the child is exact (the distance to the offset surface); a bound inside."""
+
+    type_name: ClassVar[str] = "round"
+    KEYS: ClassVar = {"children": CHILDREN, "radius": positive}
+    EXAMPLES: ClassVar = ({"radius": 0.12, "children": [EXAMPLE_CHILD]},)
+    radius: float
+
+    def distance(self, children: tuple[SDF, ...]) -> SDF:
+        f, r = children[0], self.radius
+        return lambda x, y, z: f(x, y, z) - r
+
+    def glsl_after(self, lit) -> str:
+        return f"d - {lit.num(self.radius)}"
+
+    def bounds(self, children: list[Bounds]) -> Bounds:
+        return self.padded(children[0], self.radius)
+
+    def bounded_below(self, children: list[bool]) -> bool:
+        return children[0]
+
+    def mesh(self, ctx, children: list):
+        return self.level_set_mesh(ctx, children, self.radius)
+
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Onion(Unary):
+    """Onion:  SDF(p) = |d(p)| - t.  A hollow shell reaching t to either side of the surface.
+    Exact outside the shell where the child is exact."""
+
+    type_name: ClassVar[str] = "onion"
+    KEYS: ClassVar = {"children": CHILDREN, "thickness": positive}
+    EXAMPLES: ClassVar = ({"thickness": 0.05, "children": [
+        {"type": "sphere", "center": [0.0, 0.0, 0.0], "radius": 0.7}]},)
+    thickness: float
+
+    def distance(self, children: tuple[SDF, ...]) -> SDF:
+        f, t = children[0], self.thickness
+        return lambda x, y, z: abs(f(x, y, z)) - t
+
+    def glsl_after(self, lit) -> str:
+        return f"abs(d) - {lit.num(self.thickness)}"
+
+    def bounds(self, children: list[Bounds]) -> Bounds:
+        return self.padded(children[0], self.thickness)
+
+    def bounded_below(self, children: list[bool]) -> bool:
+        return children[0]
+
+    def mesh(self, ctx, children: list):
+        return self.level_set_mesh(ctx, children, self.thickness)
+
+
+# --- on the point ------------------------------------------------------------------------
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Mirror(Unary):
+    """Mirror across the planes x = 0, y = 0 or z = 0 (``axes``):  SDF(p) = d(|x|, y, z) (and so
+    on for each axis).  The child's half on the positive side, reflected onto the other.
+    Exact where the child is exact and lies on the positive side or is symmetric; a bound
+    otherwise (the cut-off half may be nearer than the kept one)."""
+
+    type_name: ClassVar[str] = "mirror"
+    KEYS: ClassVar = {"children": CHILDREN, "axes": axis_list}
+    EXAMPLES: ClassVar = ({"axes": ["x"], "children": [
+        {"type": "sphere", "center": [0.45, 0.1, 0.0], "radius": 0.35}]},
+        {"axes": ["x", "z"], "children": [{"type": "box", "center": [0.4, 0.0, 0.35], "half_size": [0.2, 0.4, 0.2]}]})
+    axes: tuple[str, ...]
+
+    def distance(self, children: tuple[SDF, ...]) -> SDF:
+        f = children[0]
+        fx, fy, fz = ("x" in self.axes), ("y" in self.axes), ("z" in self.axes)
+
+        def mirrored(x: float, y: float, z: float) -> float:
+            return f(abs(x) if fx else x, abs(y) if fy else y, abs(z) if fz else z)
+
+        return mirrored
+
+    def glsl_point(self, p: str, lit) -> tuple[str, str]:
+        folded = ", ".join(f"abs({p}.{a})" if a in self.axes else f"{p}.{a}" for a in "xyz")
+        return f"    vec3r op_q = vec3r({folded});\n", "op_q"
+
+    def bounds(self, children: list[Bounds]) -> Bounds:
+        box = children[0]
+        if box is None:
+            return None
+        lo, hi = list(box[0]), list(box[1])
+        for k, a in enumerate("xyz"):
+            if a in self.axes:
+                reach = max(hi[k], 0.0)
+                lo[k], hi[k] = -reach, reach
+        return tuple(lo), tuple(hi)
+
+    def bounded_below(self, children: list[bool]) -> bool:
+        return children[0]
+
+    def mesh(self, ctx, children: list):
+        """Per axis: the child cut at the plane, its positive half and that half's reflection."""
+        solid = children[0]
+        for a in self.axes:
+            n = tuple(1.0 if b == a else 0.0 for b in "xyz")
+            half = solid.trim_by_plane(n, 0.0)
+            solid = half + half.mirror(n)
+        return solid
+
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Elongate(Unary):
+    """Elongate by h (per axis):  q = p - clamp(p, -h, h),  SDF(p) = d(q).  The child is cut
+    at the planes through its origin and its halves moved apart by 2h, the gap filled by
+    the cut's prism.  Exact outside where the child is exact; inside, a bound."""
+
+    type_name: ClassVar[str] = "elongate"
+    KEYS: ClassVar = {"children": CHILDREN, "h": non_negative_vec3}
+    EXAMPLES: ClassVar = ({"h": [0.3, 0.0, 0.15], "children": [
+        {"type": "sphere", "center": [0.0, 0.0, 0.0], "radius": 0.4}]},)
+    h: tuple[float, float, float]
+
+    def distance(self, children: tuple[SDF, ...]) -> SDF:
+        f = children[0]
+        hx, hy, hz = self.h
+
+        def elongated(x: float, y: float, z: float) -> float:
+            qx = x - hx if x > hx else (x + hx if x < -hx else 0.0)  # p - clamp(p, -h, h)
+            qy = y - hy if y > hy else (y + hy if y < -hy else 0.0)
+            qz = z - hz if z > hz else (z + hz if z < -hz else 0.0)
+            return f(qx, qy, qz)
+
+        return elongated
+
+    def glsl_point(self, p: str, lit) -> tuple[str, str]:
+        h = lit.vec(self.h)
+        return f"    vec3r op_q = {p} - clamp({p}, -{h}, {h});\n", "op_q"
+
+    def bounds(self, children: list[Bounds]) -> Bounds:
+        box = children[0]
+        if box is None:
+            return None
+        return (tuple(v - e for v, e in zip(box[0], self.h, strict=True)),
+                tuple(v + e for v, e in zip(box[1], self.h, strict=True)))
+
+    def mesh(self, ctx, children: list):
+        return self.level_set_mesh(ctx, children, max(self.h))
+
+
+INVERSE_SWIZZLE = {"x": "zxy", "y": "yzx", "z": "xyz"}
+"""(across, across, along) back to (x, y, z): the inverse of shapes.SWIZZLE."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Turn(Unary):
+    """Twist and bend: the point turned about ``axis`` by an angle that grows along the shape.
+
+    A turn keeps a point's radius rho about the axis, and stretches lengths near radius rho
+    by at most L(rho) (below, growing with rho).  The nearest surface point lies within the
+    child's largest radius rho_max (from its bounds), and the segment from p to it within
+    radius max(rho(p), rho_max) (a cylinder is convex), so
+
+        SDF(p) = max( d(turned p) / L(max(rho(p), rho_max)),  distance to C )
+
+    is a bound: never more than the true distance.  C, the cylinder of radius rho_max around
+    the child's extent along the axis, holds the whole shape, so its distance is a bound
+    too; it takes the long steps far away, where L is large.
+
+    ``divide`` False (not a scene key) leaves out the division by L, for the tests and the
+    stress case that show the overshoot it prevents."""
+
+    KEYS: ClassVar = {"children": CHILDREN, "axis": AXIS, "rate": lambda v, path: _rate(v, path)}
+    rate: float
+    axis: str = "y"
+    divide: bool = True
+
+    def check(self, path: str) -> None:
+        from .cull import placed_box
+
+        if placed_box(self.children[0])[0] is None:
+            raise KeyPathError(f"{path}.children[0]", f"a bounded node ({self.type_name}'s bound is derived from "
+                                                      "the child's radius about the axis)", self.children[0].type_name)
+
+    def reach(self) -> tuple[float, float, float]:
+        """(rho_max, lowest and highest coordinate along the axis) of the child's bounds."""
+        from .cull import placed_box
+        from .sdf import splitter
+
+        lo, hi = placed_box(self.children[0])[0]
+        split = splitter(self.axis)
+        corners = [split(x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+        rho = max(sqrt(a * a + b * b) for a, b, _ in corners)
+        return rho, min(c[2] for c in corners), max(c[2] for c in corners)
+
+    def stretch(self, rho: float) -> float:
+        """L(rho): the largest stretch of the turn within radius rho of the axis."""
+        raise NotImplementedError
+
+    def lipschitz(self) -> float:
+        """L(rho_max): the stretch within the child's cylinder."""
+        return self.stretch(self.reach()[0])
+
+    def region(self) -> Cylinder:
+        rho, low, high = self.reach()
+        centre = tuple(0.5 * (low + high) if a == self.axis else 0.0 for a in "xyz")
+        return Cylinder(center=centre, axis=self.axis, radius=rho, half_height=max(0.5 * (high - low), 1e-12))
+
+    ANGLE_OF: ClassVar[int] = 2
+    """Which of (across, across, along) the angle grows with: along (twist), the first across (bend)."""
+
+    def turned(self):
+        """p -> the child's point: (across, across, along), its across pair turned by k times the
+        ANGLE_OF coordinate, back to x, y, z."""
+        from .sdf import splitter
+
+        split, back, k, which = splitter(self.axis), _assemble(self.axis), radians(self.rate), self.ANGLE_OF
+
+        def turn(x: float, y: float, z: float) -> tuple[float, float, float]:
+            w = split(x, y, z)
+            c, s = cos(k * w[which]), sin(k * w[which])
+            return back(c * w[0] - s * w[1], s * w[0] + c * w[1], w[2])
+
+        return turn
+
+    def glsl_turn(self, p: str, lit) -> str:
+        k, angle = lit.num(radians(self.rate)), f"op_w.{'xyz'[self.ANGLE_OF]}"
+        return (f"    vec3r op_w = {p}.{SWIZZLE[self.axis]};\n"
+                f"    real op_c = {trig('cos', f'{k} * {angle}', lit)};\n"
+                f"    real op_s = {trig('sin', f'{k} * {angle}', lit)};\n"
+                f"    vec3r op_q = vec3r(op_c * op_w.x - op_s * op_w.y, op_s * op_w.x + op_c * op_w.y, op_w.z)"
+                f".{INVERSE_SWIZZLE[self.axis]};\n")
+
+    def distance(self, children: tuple[SDF, ...]) -> SDF:
+        from .sdf import splitter
+
+        f, turn, region, split = children[0], self.turned(), self.region().distance(), splitter(self.axis)
+        rho_max, stretch, divide = self.reach()[0], self.stretch, self.divide
+
+        def turned(x: float, y: float, z: float) -> float:
+            a, b, _ = split(x, y, z)
+            rho = sqrt(a * a + b * b)
+            value = f(*turn(x, y, z))
+            if divide:
+                value /= stretch(rho if rho > rho_max else rho_max)
+            outside = region(x, y, z)
+            return value if value > outside else outside
+
+        return turned
+
+    def sample(self, children: tuple, material: int):
+        g, turn, f = children[0], self.turned(), self.distance((lambda x, y, z: children[0](x, y, z)[0],))
+
+        def sample(x: float, y: float, z: float) -> tuple[float, int]:
+            return f(x, y, z), g(*turn(x, y, z))[1]
+
+        return sample
+
+    def glsl_source(self) -> str:
+        return Cylinder.GLSL
+
+    def glsl_region(self, p: str, lit) -> str:
+        return self.region().glsl(p, lit)
+
+    def glsl_stretch(self, rho: str, lit) -> str:
+        raise NotImplementedError
+
+    def glsl_divided(self, value: str, lit) -> str:
+        if not self.divide:
+            return value
+        rho_max = lit.num(self.reach()[0])
+        return f"{value} / {self.glsl_stretch(f'max(length(op_w.xy), {rho_max})', lit)}"
+
+    def glsl_body(self, p: str, children: list[str], lit) -> str:
+        return (f"{self.glsl_turn(p, lit)}    real op_d = {self.glsl_divided(f'{children[0]}(op_q)', lit)};\n"
+                f"    return max(op_d, {self.glsl_region(p, lit)});\n")
+
+    def glsl_sample_body(self, p: str, children: list[str], material: str, lit) -> str:
+        return (f"{self.glsl_turn(p, lit)}    vec2r op_s2 = {children[0]}(op_q);\n"
+                f"    return vec2r(max({self.glsl_divided('op_s2.x', lit)}, {self.glsl_region(p, lit)}), op_s2.y);\n")
+
+    def bounds(self, children: list[Bounds]) -> Bounds:
+        return self.region().bounds()
+
+    def mesh(self, ctx, children: list):
+        lo, hi = self.region().bounds()
+        pad = 8.0 * ctx.tolerance
+        plain = replace(self, scale=1.0, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0))
+        return ctx.level_set(plain, tuple(v - pad for v in lo) + tuple(v + pad for v in hi))
+
+
+def trig(name: str, angle: str, lit) -> str:
+    """cos or sin in the shader: GLSL has none for double, so the double path takes float's
+    (about 1e-7 relative: docs/PARITY.md says what that costs)."""
+    return f"real({name}(float({angle})))" if lit.double else f"{name}({angle})"
+
+
+def _rate(value, path: str) -> float:
+    from .schema import number
+
+    x = number(value, path)
+    if x == 0.0:
+        raise KeyPathError(path, "a rate other than 0, in degrees per unit length (0 turns nothing)", value)
+    return x
+
+
+def _assemble(axis: str):
+    """(across, across, along) -> (x, y, z), the inverse of sdf.splitter(axis)."""
+    if axis == "x":
+        return lambda a, b, h: (h, a, b)
+    if axis == "y":
+        return lambda a, b, h: (b, h, a)
+    return lambda a, b, h: (a, b, h)
+
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Twist(Turn):
+    """Twist about ``axis`` by ``rate`` degrees per unit length:  the two coordinates across the
+    axis turned by the angle k h, h the coordinate along it (k = rate in radians).
+
+    Not distance-preserving: at radius rho a step dh along the axis moves the turned point by
+    k rho dh sideways, a shear whose largest stretch is L(rho) = (a + sqrt(a^2 + 4)) / 2 with
+    a = |k| rho.  SDF = d(q) / L (see Turn).   Bound."""
+
+    type_name: ClassVar[str] = "twist"
+    EXAMPLES: ClassVar = ({"rate": 60.0, "children": [EXAMPLE_CHILD]},
+                          {"rate": -45.0, "axis": "x", "children": [
+                              {"type": "box", "center": [0.0, 0.0, 0.0], "half_size": [0.6, 0.25, 0.25]}]})
+
+    def stretch(self, rho: float) -> float:
+        a = abs(radians(self.rate)) * rho
+        return 0.5 * (a + sqrt(a * a + 4.0))
+
+    def glsl_stretch(self, rho: str, lit) -> str:
+        a = f"({lit.num(abs(radians(self.rate)))} * {rho})"
+        return f"(0.5 * ({a} + sqrt({a} * {a} + 4.0)))"
+
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Bend(Turn):
+    """Bend about ``axis`` by ``rate`` degrees per unit length:  the two coordinates (u, v)
+    across the axis turned by the angle k u (IQ's "cheap bend" about z, for axis = "z").
+
+    Not distance-preserving: the map's derivative is a turn times I + k (-v, u) e_u^T, whose
+    stretch is at most L(rho) = 1 + |k| rho (rho = |(u, v)|).  SDF = d(q) / L (see Turn).
+    Bound."""
+
+    type_name: ClassVar[str] = "bend"
+    ANGLE_OF: ClassVar[int] = 0
+    EXAMPLES: ClassVar = ({"rate": 40.0, "axis": "z", "children": [
+        {"type": "box", "center": [0.0, 0.0, 0.0], "half_size": [0.8, 0.15, 0.2]}]},)
+
+    def stretch(self, rho: float) -> float:
+        return 1.0 + abs(radians(self.rate)) * rho
+
+    def glsl_stretch(self, rho: str, lit) -> str:
+        return f"(1.0 + {lit.num(abs(radians(self.rate)))} * {rho})"
+
+
