@@ -328,8 +328,7 @@ class Turn(Unary):
     def glsl_turn(self, p: str, lit) -> str:
         k, angle = lit.num(radians(self.rate)), f"op_w.{'xyz'[self.ANGLE_OF]}"
         return (f"    vec3r op_w = {p}.{SWIZZLE[self.axis]};\n"
-                f"    real op_c = {trig('cos', f'{k} * {angle}', lit)};\n"
-                f"    real op_s = {trig('sin', f'{k} * {angle}', lit)};\n"
+                f"    real op_s, op_c;\n    sin_cos({k} * {angle}, op_s, op_c);\n"
                 f"    vec3r op_q = vec3r(op_c * op_w.x - op_s * op_w.y, op_s * op_w.x + op_c * op_w.y, op_w.z)"
                 f".{INVERSE_SWIZZLE[self.axis]};\n")
 
@@ -359,7 +358,7 @@ class Turn(Unary):
         return sample
 
     def glsl_source(self) -> str:
-        return Cylinder.GLSL
+        return Cylinder.GLSL + GLSL_SIN_COS
 
     def glsl_region(self, p: str, lit) -> str:
         return self.region().glsl(p, lit)
@@ -391,10 +390,24 @@ class Turn(Unary):
         return ctx.level_set(plain, tuple(v - pad for v in lo) + tuple(v + pad for v in hi))
 
 
-def trig(name: str, angle: str, lit) -> str:
-    """cos or sin in the shader: GLSL has none for double, so the double path takes float's
-    (about 1e-7 relative: docs/PARITY.md says what that costs)."""
-    return f"real({name}(float({angle})))" if lit.double else f"{name}({angle})"
+GLSL_SIN_COS = """
+void sin_cos(real x, out real s, out real c) {  // operators.Turn: GLSL has no sin or cos for double
+    real k = floor(x * 0.6366197723675814 + 0.5);  // the nearest multiple of pi / 2
+    real r = ((x - k * 1.5707963705062866) - k * -4.371138828673793e-08) - k * -1.7763568394002505e-15;
+    real r2 = r * r;  // |r| <= pi / 4: Taylor to r^17, nested with small integer divisors (exact literals)
+    real sr = r * (1.0 - r2 / 6.0 * (1.0 - r2 / 20.0 * (1.0 - r2 / 42.0 * (1.0 - r2 / 72.0 * (1.0 - r2 / 110.0
+              * (1.0 - r2 / 156.0 * (1.0 - r2 / 210.0 * (1.0 - r2 / 272.0))))))));
+    real cr = 1.0 - r2 / 2.0 * (1.0 - r2 / 12.0 * (1.0 - r2 / 30.0 * (1.0 - r2 / 56.0 * (1.0 - r2 / 90.0
+              * (1.0 - r2 / 132.0 * (1.0 - r2 / 182.0 * (1.0 - r2 / 240.0)))))));
+    real quarter = k - 4.0 * floor(k * 0.25);  // k mod 4: which quadrant
+    if (quarter < 0.5) { s = sr; c = cr; }
+    else if (quarter < 1.5) { s = cr; c = -sr; }
+    else if (quarter < 2.5) { s = -sr; c = -cr; }
+    else { s = -cr; c = sr; }
+}
+"""
+"""sin and cos, written out: the pieces of pi / 2 are float-exact, so the literals mean the same
+in float and double, and the double path matches the reference to double precision."""
 
 
 def _rate(value, path: str) -> float:
