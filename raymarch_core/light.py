@@ -133,6 +133,44 @@ def soft_shadow(sdf: SDF, p: Vec3, n: Vec3, l: Vec3, t_max: float, delta: float,
     return s
 
 
+def relaxed_shadow(sdf: SDF, p: Vec3, n: Vec3, l: Vec3, t_max: float, delta: float, max_steps: int,
+                   omega: float, k: float | None = None) -> float:
+    """A shadow ray with over-relaxed steps (``render.relaxation`` = omega, as march_relaxed):
+    a step of omega f while the unbounding spheres of successive samples overlap; where they
+    do not, back to the last sample, and plain steps from there.  Hard (k None): 0 at a
+    surface, else 1.  Soft: Quilez's penumbra over the samples kept, which are fewer, so the
+    penumbra may differ slightly from soft_shadow's (docs/ACCURACY.md).
+
+    The ray is lit once a checked sample's sphere reaches t_max, or once the overlapping
+    spheres of a checked sample and the one before it cover the way to t_max."""
+    ox, oy, oz = p[0] + delta * n[0], p[1] + delta * n[1], p[2] + delta * n[2]
+    lx, ly, lz = l
+    hit = 0.25 * delta
+    t = delta
+    step = f_prev = 0.0
+    longer = omega > 1.0
+    s = 1.0
+    for _ in range(max_steps):
+        f = sdf(ox + t * lx, oy + t * ly, oz + t * lz)
+        if longer and f + f_prev < step:
+            t += f_prev - step  # back to the last sample, plus the plain step
+            step = f_prev
+            longer = False
+            continue
+        if t >= t_max:
+            break
+        if f < hit:
+            return 0.0
+        if k is not None and k * f / t < s:
+            s = k * f / t
+        if t + f >= t_max:
+            break
+        step = omega * f if longer else f
+        f_prev = f
+        t += step
+    return s
+
+
 def no_shadow(p: Vec3, n: Vec3, l: Vec3, t_max: float, delta: float) -> float:
     return 1.0
 

@@ -33,7 +33,17 @@ from math import inf
 from . import escape
 from .camera import View, make_view
 from .compile import compile_distance, compile_material, scene_root, used_materials
-from .light import blinn_phong, estimate_normal, hard_shadow, lambert, lit, no_shadow, soft_shadow, surface_offset
+from .light import (
+    blinn_phong,
+    estimate_normal,
+    hard_shadow,
+    lambert,
+    lit,
+    no_shadow,
+    relaxed_shadow,
+    soft_shadow,
+    surface_offset,
+)
 from .march import HIT, march, march_enhanced, march_relaxed
 from .nodes import SDF
 from .reflect import follow_mirrors, reflect
@@ -86,6 +96,8 @@ class Parts:
     blinn_phong: Callable = blinn_phong
     hard_shadow: Callable = hard_shadow
     soft_shadow: Callable = soft_shadow
+    relaxed_shadow: Callable | None = relaxed_shadow
+    """Shadow rays with ``render.relaxation`` set; None: hard_shadow or soft_shadow even then."""
     reflect: Callable = reflect
     follow_mirrors: Callable | None = None
     """None: reflect.follow_mirrors with ``reflect`` above; else f(origin, d, t, march, surface,
@@ -214,7 +226,12 @@ def _shadow(scene: Scene, sdf: SDF, parts: Parts) -> Callable:
     if not scene.lights or r.shadows == "none":
         return no_shadow
     k = r.soft_shadow_k if r.shadows == "soft" else None
-    if k is None:
+    if r.relaxation != 1.0 and parts.relaxed_shadow is not None:
+        relaxed, omega = parts.relaxed_shadow, r.relaxation
+
+        def shadow(p, n, l, t_max, delta):
+            return relaxed(sdf, p, n, l, t_max, delta, r.max_steps, omega, k)
+    elif k is None:
         hard = parts.hard_shadow
 
         def shadow(p, n, l, t_max, delta):

@@ -106,7 +106,8 @@ def reference_costs(scene: Scene) -> np.ndarray:
 
     parts = Parts(sdf=counted_distance(scene_root(scene), counter),
                   estimate_normal=phase(1, light.estimate_normal), hard_shadow=shadow_ray(light.hard_shadow),
-                  soft_shadow=shadow_ray(light.soft_shadow), follow_mirrors=bounces)
+                  soft_shadow=shadow_ray(light.soft_shadow), relaxed_shadow=shadow_ray(light.relaxed_shadow),
+                  follow_mirrors=bounces)
     shader, view = make_shader(scene, parts), view_of(scene)
     primary_escape = int(escape.for_rays(scene) is not None and scene.render.shading != "steps")
     r = scene.render

@@ -124,6 +124,8 @@ def assemble(module: ModuleType, scene: Scene, upto: int = 5, leave_out: frozens
         if mine(name):
             f = mine(name)
             parts[name] = lambda *args, f=f, name=name: _float(f(*args), name)
+    if mine("hard_shadow") or mine("soft_shadow"):
+        parts["relaxed_shadow"] = None  # the learner's shadow rays, even where relaxation is set
     if mine("hard_shadow"):
         hard = mine("hard_shadow")
         parts["hard_shadow"] = lambda sdf, *args: number(hard(point_sdf(sdf), *args), "hard_shadow")

@@ -45,6 +45,8 @@ from .templates import (
     NORMAL,
     POW_DOUBLE,
     POW_SINGLE,
+    RELAXED_HARD_SHADOW,
+    RELAXED_SOFT_SHADOW,
     SHADE_NORMAL,
     SOFT_SHADOW,
     SURFACE,
@@ -130,7 +132,11 @@ class Generator:
     def shadow_parts(self) -> list[str]:
         if not self.has_shadows:
             return []
-        parts = [HARD_SHADOW if self.scene.render.shadows == "hard" else SOFT_SHADOW]
+        hard = self.scene.render.shadows == "hard"
+        if self.scene.render.relaxation != 1.0:
+            parts = [RELAXED_HARD_SHADOW if hard else RELAXED_SOFT_SHADOW]
+        else:
+            parts = [HARD_SHADOW if hard else SOFT_SHADOW]
         way_out = escape.plan(self.scene)
         if way_out is not None:
             parts.append(escape.glsl(way_out, self.scene.render.shadows == "soft", self.lit))

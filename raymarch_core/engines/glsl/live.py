@@ -33,6 +33,8 @@ from .templates import (
     MARCH,
     MARCH_ENHANCED,
     MARCH_RELAXED,
+    RELAXED_HARD_SHADOW,
+    RELAXED_SOFT_SHADOW,
     SOFT_SHADOW,
 )
 
@@ -152,7 +154,8 @@ class LiveGenerator(Generator):
     def shadow_parts(self) -> list[str]:
         if not self.has_shadows:
             return []
-        parts = [guard("defined(SHADOWS_HARD)", HARD_SHADOW), guard("defined(SHADOWS_SOFT)", SOFT_SHADOW)]
+        parts = [guard("defined(SHADOWS_HARD)", guard("defined(RELAXED)", RELAXED_HARD_SHADOW, HARD_SHADOW)),
+                 guard("defined(SHADOWS_SOFT)", guard("defined(RELAXED)", RELAXED_SOFT_SHADOW, SOFT_SHADOW))]
         way_out = escape.plan(self.scene)
         if way_out is not None:
             parts.append(f"#if defined(SHADOWS_SOFT)\n{escape.glsl(way_out, True, self.lit)}"

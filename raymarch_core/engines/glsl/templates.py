@@ -168,6 +168,38 @@ real shadow(vec3r o, vec3r l, real t_max, real delta) {  // light.soft_shadow
 """
 
 
+RELAXED_SHADOW = """
+real shadow(vec3r o, vec3r l, real t_max, real delta) {  // light.relaxed_shadow
+    real hit = 0.25 * delta;
+    real t = delta;
+    real step_length = 0.0;
+    real f_prev = 0.0;
+    bool longer = u_relaxation > 1.0;
+    real s = 1.0;
+    for (int i = 0; i < MAX_STEPS; ++i) {
+        real f = scene_sdf(o + t * l);
+        if (longer && f + f_prev < step_length) {
+            t += f_prev - step_length;
+            step_length = f_prev;
+            longer = false;
+            continue;
+        }
+        if (t >= t_max) break;
+        if (f < hit) return real(0.0);
+PENUMBRA        if (t + f >= t_max) break;
+        step_length = longer ? u_relaxation * f : f;
+        f_prev = f;
+        t += step_length;
+    }
+    return s;
+}
+"""
+"""light.relaxed_shadow; PENUMBRA is the soft shadow's line, or nothing for a hard one."""
+
+RELAXED_HARD_SHADOW = RELAXED_SHADOW.replace("PENUMBRA", "")
+RELAXED_SOFT_SHADOW = RELAXED_SHADOW.replace("PENUMBRA", "        if (u_soft_k * f / t < s) s = u_soft_k * f / t;\n")
+
+
 POW_SINGLE = "real power(real x, real y) { return pow(x, y); }\n"
 
 
