@@ -13,7 +13,7 @@ rather than divide by zero.
 
 **The shading model**, term by term and in this order (the GLSL mirrors it):
 
-    colour = ambient * albedo
+    colour = AO * ambient * albedo            AO = 1 unless render.ambient_occlusion is set
     for each light, in the scene's order:
         l     = unit vector from p toward the light
         n.l   = max(dot(n, l), 0)   Lambert's cosine, clamped: a light behind the
@@ -171,6 +171,24 @@ def relaxed_shadow(sdf: SDF, p: Vec3, n: Vec3, l: Vec3, t_max: float, delta: flo
     return s
 
 
+def ambient_occlusion(sdf: SDF, p: Vec3, n: Vec3, samples: int, step: float, strength: float) -> float:
+    """How open the surface is to the sky, after Quilez: sample the SDF along the normal at
+    h_i = i step (i = 1 .. samples).  Where nothing is near, f(p + h_i n) = h_i; a nearby
+    surface makes it less.  Each shortfall counts half as much as the one before:
+
+        AO = clamp(1 - strength * sum_i 2^-i (h_i - f(p + h_i n)) / step, 0, 1)
+
+    (divided by step, so a scene and the same scene scaled, with its step, get the same AO).
+    It darkens the ambient term only: the lights have their shadows."""
+    total, weight = 0.0, 0.5
+    for i in range(1, samples + 1):
+        h = i * step
+        total += weight * (h - sdf(p[0] + h * n[0], p[1] + h * n[1], p[2] + h * n[2]))
+        weight *= 0.5
+    ao = 1.0 - strength * total / step
+    return 0.0 if ao < 0.0 else (1.0 if ao > 1.0 else ao)
+
+
 def no_shadow(p: Vec3, n: Vec3, l: Vec3, t_max: float, delta: float) -> float:
     return 1.0
 
@@ -195,9 +213,11 @@ def lit(
     max_distance: float,
     diffuse_term: Callable[[Vec3, Vec3], float] = lambert,
     specular_term: Callable[[Vec3, Vec3, Vec3, float], float] = blinn_phong,
+    occlusion: float = 1.0,
 ) -> Vec3:
     """The shading model of the module text, for one surface point (``diffuse_term`` and
-    ``specular_term`` are lambert and blinn_phong, or a learner's)."""
+    ``specular_term`` are lambert and blinn_phong, or a learner's; ``occlusion`` is AO)."""
+    ambient = occlusion * ambient
     r, g, b = ambient * albedo[0], ambient * albedo[1], ambient * albedo[2]
     for light in lights:
         l, t_max = toward_light(light, p, max_distance)

@@ -34,6 +34,7 @@ from . import escape
 from .camera import View, make_view
 from .compile import compile_distance, compile_material, scene_root, used_materials
 from .light import (
+    ambient_occlusion,
     blinn_phong,
     estimate_normal,
     hard_shadow,
@@ -190,14 +191,16 @@ def _lit_colour(scene: Scene, sdf: SDF, parts: Parts) -> HitColour:
     material_at = compile_material(scene_root(scene), scene)
     materials = scene.materials
     shadow = _shadow(scene, sdf, parts)
+    ao = r.ambient_occlusion
 
     def surface(p: Vec3, d: Vec3, path: float) -> tuple[Vec3, float, Vec3, float]:
         delta = surface_offset(r.epsilon * path if r.relative_epsilon else r.epsilon, r.normal_epsilon)
         v = (-d[0], -d[1], -d[2])
         n = parts.estimate_normal(sdf, p, r.normal_epsilon, v)
         m = materials[material_at(*p)]
+        occlusion = 1.0 if ao is None else ambient_occlusion(sdf, p, n, ao.samples, ao.step, ao.strength)
         colour = lit(p, n, v, m.color, m.ambient, m.diffuse, m.specular, m.shininess,
-                     scene.lights, shadow, delta, r.max_distance, parts.lambert, parts.blinn_phong)
+                     scene.lights, shadow, delta, r.max_distance, parts.lambert, parts.blinn_phong, occlusion)
         return colour, m.reflectivity, n, delta
 
     if r.max_bounces == 0 or not any(materials[k].reflectivity > 0.0 for k in used_materials(scene)):

@@ -49,6 +49,15 @@ class Camera:
 
 
 @dataclass(frozen=True)
+class AmbientOcclusion:
+    """``render.ambient_occlusion``: light.ambient_occlusion's samples along the normal."""
+
+    samples: int = 5
+    step: float = 0.1
+    strength: float = 1.0
+
+
+@dataclass(frozen=True)
 class Render:
     width: int = 320
     height: int = 240
@@ -67,6 +76,8 @@ class Render:
     enhanced_step: bool = False
     """The step from a planar model of the last two samples (march.march_enhanced); it
     replaces relaxation when both are set."""
+    ambient_occlusion: AmbientOcclusion | None = None
+    """None: off (absent or false in the file)."""
 
 
 @dataclass(frozen=True)
@@ -126,6 +137,24 @@ def relaxation_factor(value: Any, path: str) -> float:
     return omega
 
 
+AO_KEYS = {
+    "samples": (integer(1, limits.AO_SAMPLES), AmbientOcclusion.samples),
+    "step": (divisor, AmbientOcclusion.step),
+    "strength": (non_negative, AmbientOcclusion.strength),
+}
+
+
+def ambient_occlusion(value: Any, path: str) -> AmbientOcclusion | None:
+    """false (off), true (the defaults), or a table of AO_KEYS."""
+    if value is False:
+        return None
+    if value is True:
+        return AmbientOcclusion()
+    if not isinstance(value, dict):
+        raise KeyPathError(path, "false, true, or a table { samples, step, strength }", value)
+    return AmbientOcclusion(**read_table(value, path, AO_KEYS))
+
+
 CAMERA_KEYS = {
     "position": (vec3, REQUIRED),
     "target": (vec3, REQUIRED),
@@ -147,6 +176,7 @@ RENDER_KEYS = {
     "normal_epsilon": (positive, Render.normal_epsilon),
     "relaxation": (relaxation_factor, Render.relaxation),
     "enhanced_step": (boolean, Render.enhanced_step),
+    "ambient_occlusion": (ambient_occlusion, Render.ambient_occlusion),
 }
 LIGHT_KEYS = {
     "type": (choice("directional", "point"), REQUIRED),

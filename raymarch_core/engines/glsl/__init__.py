@@ -43,6 +43,7 @@ from .templates import (
     MARCH_RELAXED,
     MIRRORS,
     NORMAL,
+    OCCLUSION,
     POW_DOUBLE,
     POW_SINGLE,
     RELAXED_HARD_SHADOW,
@@ -221,7 +222,20 @@ class Generator:
                 "(MAT_DIFFUSE[m] * albedo * n_dot_l + spec);\n"
                 "        }\n    }\n")
 
+    def ambient(self) -> str:
+        """The ambient factor: the material's, times AO where the scene asks for it."""
+        return "MAT_AMBIENT[m]" if self.scene.render.ambient_occlusion is None else "occlusion(p, n) * MAT_AMBIENT[m]"
+
+    def occlusion_parts(self) -> list[str]:
+        ao = self.scene.render.ambient_occlusion
+        if ao is None:
+            return []
+        n = self.lit.num
+        return [f"#define AO_SAMPLES {ao.samples}\n#define AO_STEP {n(ao.step)}\n"
+                f"#define AO_STRENGTH {n(ao.strength)}\n", OCCLUSION]
+
     def lit_parts(self, parts: list[str]) -> str:
+        parts += self.occlusion_parts()
         parts += self.shadow_parts()
         if self.has_specular:
             parts.append(POW_DOUBLE if self.double else POW_SINGLE)
@@ -232,7 +246,7 @@ class Generator:
         parts.append(
             "vec3r lit(vec3r p, vec3r n, vec3r v, int m, real delta) {  // light.lit\n"
             "    vec3r albedo = MAT_ALBEDO[m];\n"
-            "    vec3r colour = MAT_AMBIENT[m] * albedo;\n"
+            f"    vec3r colour = {self.ambient()} * albedo;\n"
             + self.shadowed("    vec3r origin = p + delta * n;\n")
             + blocks + "    return colour;\n}\n")
         parts.append(SURFACE)

@@ -200,6 +200,20 @@ RELAXED_HARD_SHADOW = RELAXED_SHADOW.replace("PENUMBRA", "")
 RELAXED_SOFT_SHADOW = RELAXED_SHADOW.replace("PENUMBRA", "        if (u_soft_k * f / t < s) s = u_soft_k * f / t;\n")
 
 
+OCCLUSION = """
+real occlusion(vec3r p, vec3r n) {  // light.ambient_occlusion
+    real total = 0.0;
+    real weight = 0.5;
+    for (int i = 1; i <= AO_SAMPLES; ++i) {
+        real h = real(i) * AO_STEP;
+        total += weight * (h - scene_sdf(p + h * n));
+        weight *= 0.5;
+    }
+    return clamp(1.0 - AO_STRENGTH * total / AO_STEP, real(0.0), real(1.0));
+}
+"""
+
+
 POW_SINGLE = "real power(real x, real y) { return pow(x, y); }\n"
 
 
