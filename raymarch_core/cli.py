@@ -4,6 +4,7 @@
     raymarch render SCENE -o OUT  render one scene to PNG or EXR
     raymarch check SCENE          validate a scene and summarise it
     raymarch compare SCENE        reference against gl, pixel for pixel
+    raymarch mesh SCENE -o OUT    the meshes, as 3MF, GLB, STL or OBJ
     raymarch stress               the stiff and extreme cases, on every engine
     raymarch study SCENE -o DIR   error against run time, sweeping the accuracy knobs
     raymarch preview SCENE        the scene live in a window: orbit, switch stages and views
@@ -38,12 +39,14 @@ from .commands.common import (
 )
 from .commands.compare import run_compare
 from .commands.lesson import run_lesson
+from .commands.mesh import run_mesh, tolerance_value
 from .commands.preview import run_preview
 from .commands.render import run_render
 from .commands.stress import run_stress
 from .commands.study import run_study
 from .commands.walk import run_default
 from .commands.workbook import run_workbook
+from .engines.mesh import DEFAULT_TOLERANCE
 from .schema import SceneError, printable
 
 
@@ -159,6 +162,18 @@ def build_parser() -> argparse.ArgumentParser:
                          help="with --against blender: the render engine (default CYCLES)")
     add_render_options(compare)
     compare.set_defaults(run=run_compare)
+
+    mesh = sub.add_parser("mesh", help="write the scene's meshes to a 3MF, GLB, STL or OBJ file",
+                          description="Build every top-level object as a watertight manifold3d mesh (the Blender "
+                                      "build's) and write them to OUT, one mesh per object, with the materials' "
+                                      "colours where the format has them (GLB, 3MF). The format follows OUT's "
+                                      "suffix. Writer: trimesh.")
+    mesh.add_argument("scene", help="scene file (.toml)")
+    mesh.add_argument("-o", "--out", required=True, help="OUT.3mf, OUT.glb, OUT.stl or OUT.obj")
+    mesh.add_argument("--tolerance", type=tolerance_value, default=DEFAULT_TOLERANCE,
+                      help="the largest distance from mesh to surface, relative to the camera's distance "
+                           f"from its target (default {DEFAULT_TOLERANCE:g})")
+    mesh.set_defaults(run=run_mesh)
 
     check = sub.add_parser("check", help="validate a scene and summarise it")
     check.add_argument("scene", help="scene file (.toml)")

@@ -1,0 +1,42 @@
+"""``raymarch mesh``: the scene's manifold3d meshes, written to one 3MF, GLB, STL or OBJ file."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from .common import UsageError, load
+
+
+def tolerance_value(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"expected a positive number (relative to the camera's distance from its "
+                                         f"target, as in the Blender build), got {text!r}")
+    return value
+
+
+def run_mesh(args: argparse.Namespace) -> int:
+    from ..engines.export import FORMATS
+    from ..files import atomic_path, check_output_file
+
+    path = check_output_file(args.out, FORMATS, inputs=[args.scene])
+    scene = load(args.scene)
+    try:
+        import manifold3d  # noqa: F401
+        import trimesh  # noqa: F401
+    except ImportError as err:
+        raise UsageError(f"raymarch mesh needs manifold3d and trimesh ({err.name} is missing): "
+                         "pip install 'raymarch-workbook[mesh]'") from None
+    from ..engines.export import write_meshes
+
+    with atomic_path(path) as temporary:
+        written = write_meshes(scene, temporary, FORMATS[path.suffix.lower()], args.tolerance)
+    for part in written:
+        print(f"  {part.name}: {part.triangles:,} triangles, volume {part.volume:.6g}")
+    print(f"{args.out}: {len(written)} object{'s' if len(written) != 1 else ''}, "
+          f"{sum(p.triangles for p in written):,} triangles (tolerance {args.tolerance:g})")
+    return 0
