@@ -8,6 +8,7 @@ nothing outside the node classes asks which kind a node is:
 ``ARITY``      how many children it takes: (least, most); most None for no limit
 ``KEYS``       how the loader checks each of its keys (its fields give defaults)
 ``check``      its own cross-key validation (a key that depends on another)
+``advice``     the warnings the loader prints for it (valid, but likely not what was meant)
 ``distance``   the Python face: ``f(x, y, z) -> float`` from its children's closures
 ``sample``     the same with the material: ``f(x, y, z) -> (distance, material)``
 ``glsl_body``  the GLSL face: statements ending in ``return``, from its children's
@@ -102,6 +103,10 @@ class Node:
 
     def check(self, path: str) -> None:
         """Cross-key validation, after every key passed its own check; raise KeyPathError."""
+
+    def advice(self, path: str) -> list[str]:
+        """Warnings the loader prints for this node (valid, but likely not what was meant)."""
+        return []
 
     # --- the Python faces -----------------------------------------------------------
     def distance(self, children: tuple[SDF, ...]) -> SDF:

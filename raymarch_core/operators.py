@@ -474,3 +474,227 @@ class Bend(Turn):
         return f"(1.0 + {lit.num(abs(radians(self.rate)))} * {rho})"
 
 
+
+
+# --- repetition --------------------------------------------------------------------------
+
+def period_vec3(value, path: str) -> tuple[float, float, float]:
+    """Three numbers >= 0, not all 0; a non-zero one at least limits.SMALLEST_DIVISOR."""
+    from .limits import SMALLEST_DIVISOR
+
+    v = non_negative_vec3(value, path)
+    if not any(v):
+        raise KeyPathError(path, "a period other than 0 on at least one axis (0: no repetition on that axis)",
+                           list(v))
+    for k, c in enumerate(v):
+        if 0.0 < c < SMALLEST_DIVISOR:
+            raise KeyPathError(f"{path}[{k}]", f"0 or at least {SMALLEST_DIVISOR:g} (the shader divides by it)", c)
+    return v
+
+
+def limit_vec3(value, path: str) -> tuple[int, int, int]:
+    """Three integers >= 0: the cells -l .. l on each axis."""
+    if not isinstance(value, list) or len(value) != 3:
+        raise KeyPathError(path, "an array of 3 integers >= 0 (cells -l .. l on each axis)", value)
+    for k, c in enumerate(value):
+        if isinstance(c, bool) or not isinstance(c, int) or c < 0 or c > 2**31 - 1:
+            raise KeyPathError(f"{path}[{k}]", "an integer >= 0", c)
+    return tuple(value)
+
+
+@register
+@dataclass(frozen=True, kw_only=True)
+class Repeat(Unary):
+    """Repeat the child on a grid: copies at k * period (k an integer per axis; only -l .. l
+    with ``limit``; an axis with period 0 is not repeated).
+
+    With the child inside [a, b] along an axis, the copy nearest a point x is among the cells
+    k = round((x - c) / period) for c in [a, b]: from round((x - b) / period) to
+    round((x - a) / period), at most (b - a) / period + 1 cells, clamped to -l .. l.  So
+
+        SDF(p) = min over those cells of d(p - k period)
+
+    the exact distance to the union of the copies where the child's is exact.  A child that
+    fits its cell ([a, b] within half a period of its origin) needs one or two cells per
+    axis; a wider one more (the loader warns), and the march stays safe either way, since
+    every copy that could be nearest is evaluated."""
+
+    type_name: ClassVar[str] = "repeat"
+    KEYS: ClassVar = {"children": CHILDREN, "period": period_vec3, "limit": limit_vec3}
+    EXAMPLES: ClassVar = ({"period": [0.8, 0.0, 0.9], "limit": [1, 0, 1], "children": [
+        {"type": "sphere", "center": [0.0, 0.0, 0.0], "radius": 0.3}]},)
+    period: tuple[float, float, float]
+    limit: tuple[int, int, int] | None = None
+
+    def check(self, path: str) -> None:
+        if self.child_box() is None:
+            raise KeyPathError(f"{path}.children[0]", "a bounded node (a repeat needs the child's extent to find "
+                                                      "the copies that may be nearest)", self.children[0].type_name)
+
+    def advice(self, path: str) -> list[str]:
+        lo, hi = self.child_box()
+        wide = [f"{'xyz'[k]}: {lo[k]:g} .. {hi[k]:g} against +-{s / 2:g}"
+                for k, s in enumerate(self.period) if s > 0.0 and (lo[k] < -s / 2 or hi[k] > s / 2)]
+        if not wide:
+            return []
+        return [f"{path}.period: the child is wider than its cell ({'; '.join(wide)}); the march evaluates "
+                "every copy that may be nearest, which costs more evaluations per step"]
+
+    def child_box(self):
+        from .cull import placed_box
+
+        return placed_box(self.children[0])[0]
+
+    def cells(self) -> list[tuple[int, float, float, float, int]]:
+        """(axis, period, a, b, limit or -1) per repeated axis, [a, b] the child's extent."""
+        lo, hi = self.child_box()
+        return [(k, s, lo[k], hi[k], -1 if self.limit is None else self.limit[k])
+                for k, s in enumerate(self.period) if s > 0.0]
+
+    def distance(self, children: tuple[SDF, ...]) -> SDF:
+        from itertools import product
+        from math import floor
+
+        f, cells = children[0], self.cells()
+
+        def candidates(x: float, s: float, a: float, b: float, limit: int) -> range:
+            first, last = floor((x - b) / s + 0.5), floor((x - a) / s + 0.5)
+            if limit >= 0:
+                first, last = min(max(first, -limit), limit), min(max(last, -limit), limit)
+            return range(first, last + 1)
+
+        def repeated(x: float, y: float, z: float) -> float:
+            p = (x, y, z)
+            ranges = [[(k, j * s) for j in candidates(p[k], s, a, b, limit)] for k, s, a, b, limit in cells]
+            best = 1e30
+            for pick in product(*ranges):
+                q = [x, y, z]
+                for k, shift in pick:
+                    q[k] -= shift
+                d = f(q[0], q[1], q[2])
+                if d < best:
+                    best = d
+            return best
+
+        return repeated
+
+    def sample(self, children: tuple, material: int):
+        child = children[0]
+        best_material = [material]
+
+        def child_distance(x: float, y: float, z: float) -> float:
+            return child(x, y, z)[0]
+
+        f = self.distance((child_distance,))
+        g = self.distance((lambda x, y, z: _remember(child(x, y, z), best_material),))
+
+        def sample(x: float, y: float, z: float) -> tuple[float, int]:
+            best_material[:] = [1e30, material]
+            g(x, y, z)
+            return f(x, y, z), best_material[1]
+
+        return sample
+
+    def glsl_body(self, p: str, children: list[str], lit) -> str:
+        return self._glsl(p, children[0], lit, sample=False)
+
+    def glsl_sample_body(self, p: str, children: list[str], material: str, lit) -> str:
+        return self._glsl(p, children[0], lit, sample=True)
+
+    def _glsl(self, p: str, child: str, lit, sample: bool) -> str:
+        """Nested loops, one per repeated axis, over the cells that may be nearest (see the docstring)."""
+        n = lit.num
+        lines = ["    real op_best = real(1e30);\n"] + (["    real op_m = 0.0;\n"] if sample else [])
+        lines.append(f"    vec3r op_q = {p};\n")
+        indent = "    "
+        for k, s, a, b, limit in self.cells():
+            axis = "xyz"[k]
+            first = f"floor(({p}.{axis} - {n(b)}) / {n(s)} + 0.5)"
+            last = f"floor(({p}.{axis} - {n(a)}) / {n(s)} + 0.5)"
+            if limit >= 0:
+                first = f"clamp({first}, {n(-limit)}, {n(limit)})"
+                last = f"clamp({last}, {n(-limit)}, {n(limit)})"
+            most = int((b - a) / s) + 2
+            lines += [f"{indent}real op_first_{axis} = {first};\n", f"{indent}real op_last_{axis} = {last};\n",
+                      f"{indent}for (int op_j_{axis} = 0; op_j_{axis} < {most}; ++op_j_{axis}) {{\n",
+                      f"{indent}    real op_k_{axis} = op_first_{axis} + real(op_j_{axis});\n",
+                      f"{indent}    if (op_k_{axis} > op_last_{axis}) break;\n",
+                      f"{indent}    op_q.{axis} = {p}.{axis} - op_k_{axis} * {n(s)};\n"]
+            indent += "    "
+        if sample:
+            lines += [f"{indent}vec2r op_s = {child}(op_q);\n",
+                      f"{indent}if (op_s.x < op_best) {{ op_best = op_s.x; op_m = op_s.y; }}\n"]
+        else:
+            lines.append(f"{indent}op_best = min(op_best, {child}(op_q));\n")
+        for _ in self.cells():
+            indent = indent[:-4]
+            lines.append(f"{indent}}}\n")
+        lines.append("    return vec2r(op_best, op_m);\n" if sample else "    return op_best;\n")
+        return "".join(lines)
+
+    def bounds(self, children: list[Bounds]) -> Bounds:
+        box = children[0]
+        if box is None or self.limit is None:
+            return None
+        lo, hi = list(box[0]), list(box[1])
+        for k, s in enumerate(self.period):
+            lo[k] -= self.limit[k] * s
+            hi[k] += self.limit[k] * s
+        return tuple(lo), tuple(hi)
+
+    def bounded_below(self, children: list[bool]) -> bool:
+        return self.limit is not None and children[0]  # the min over copies, each above its box
+
+    def copies(self, ctx) -> list[tuple[float, float, float]]:
+        """The offsets of the copies a mesh holds: every cell of a limited repeat; for an infinite
+        one, the cells within reach, |k period| <= max_distance + |camera| (all the marcher can
+        see from the camera, measured generously).  At most limits.MESH_COPIES of them."""
+        from itertools import product
+
+        from .limits import MESH_COPIES
+
+        reach = ctx.plane_half_size + sum(c * c for c in ctx.plane_centre) ** 0.5
+        tops = [0 if s == 0.0 else (self.limit[k] if self.limit is not None else int(reach / s))
+                for k, s in enumerate(self.period)]
+        count = (2 * tops[0] + 1) * (2 * tops[1] + 1) * (2 * tops[2] + 1)
+        if count > MESH_COPIES.value:
+            from .engines.mesh import MeshError
+
+            what = "its limit" if self.limit is not None else f"an infinite repeat reaching {reach:g} from the origin"
+            raise MeshError(f"a repeat would need {count:,} copies for {what}; a mesh holds at most "
+                            f"{MESH_COPIES.value:,} ({MESH_COPIES.variable} raises it): give it a smaller limit")
+        return list(product(*[[j * s for j in range(-top, top + 1)] for top, s in zip(tops, self.period,
+                                                                                       strict=True)]))
+
+    def mesh(self, ctx, children: list):
+        solid, m3d = children[0], ctx.m3d
+        parts = [solid.translate(offset) for offset in self.copies(ctx)]
+        return m3d.Manifold.batch_boolean(parts, m3d.OpType.Add) if len(parts) > 1 else parts[0]
+
+    def spans(self, o, d, children, obj):
+        """A limited repeat: the union of the copies' spans (the ray moved by each offset)."""
+        from .checks import analytic
+
+        if self.limit is None:
+            from .nodes import NoGroundTruth
+
+            raise NoGroundTruth("an infinite repeat has no finite set of copies to intersect")
+        child = self.children[0]
+        out: list = []
+        for offset in self.copies_of_limit():
+            shifted = tuple(o[k] - offset[k] for k in range(3))
+            out = analytic.union(out, analytic.spans_of(child, shifted, d, obj))
+        return out
+
+    def copies_of_limit(self) -> list[tuple[float, float, float]]:
+        from itertools import product
+
+        return list(product(*[[j * s for j in range(-self.limit[k], self.limit[k] + 1)] if s > 0.0 else [0.0]
+                              for k, s in enumerate(self.period)]))
+
+
+def _remember(sample: tuple[float, int], best: list) -> float:
+    """Keep the material of the smallest distance seen (Repeat.sample)."""
+    if sample[0] < best[0]:
+        best[0], best[1] = sample
+    return sample[0]

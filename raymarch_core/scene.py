@@ -313,9 +313,19 @@ def _read_scene(data: dict[str, Any], source: str) -> Scene:
     materials = _read_materials(data.get("materials", {}))
     names = {m.name for m in materials}
     objects = tuple(_read_node(v, f"objects[{k}]", names) for k, v in enumerate(_array(data, "objects")))
+    for k, obj in enumerate(objects):
+        warnings.extend(_advice(obj, f"objects[{k}]"))
     if not objects:
         warnings.append("the scene has no objects: every ray misses")
     return Scene(camera, render, lights, materials, objects, source, tuple(warnings))
+
+
+def _advice(node: Node, path: str) -> list[str]:
+    """Every node's warnings (Node.advice), depth first, each with its key path."""
+    found = list(node.advice(path))
+    for k, child in enumerate(node.children):
+        found += _advice(child, f"{path}.children[{k}]")
+    return found
 
 
 def _array(data: dict[str, Any], key: str) -> list[Any]:

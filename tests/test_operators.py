@@ -175,3 +175,73 @@ def test_the_loader_refuses_what_an_operator_cannot_be(node_toml, path, words):
         loads_scene(scene_with(node_toml), "bad.toml")
     message = str(caught.value)
     assert message.startswith("bad.toml: ") and f"{path}:" in message and words in message, message
+
+
+# --- repeat --------------------------------------------------------------------------------
+
+def union_of_copies(child: dict, offsets) -> dict:
+    def moved(offset):
+        table = dict(child)
+        table["center"] = [c + o for c, o in zip(child["center"], offset, strict=True)]
+        return table
+
+    return {"type": "union", "children": [moved(o) for o in offsets]}
+
+
+def test_a_limited_repeat_is_the_union_of_its_copies():
+    ball = {"type": "sphere", "center": [0.0, 0.1, 0.0], "radius": 0.3}
+    offsets = [(i * 0.8, 0.0, k * 0.9) for i in (-1, 0, 1) for k in (-1, 0, 1)]
+    same_everywhere({"type": "repeat", "period": [0.8, 0.0, 0.9], "limit": [1, 0, 1], "children": [ball]},
+                    union_of_copies(ball, offsets))
+
+
+def test_a_repeat_finds_the_nearest_copy_even_off_centre_or_too_wide():
+    """The cell a point is in does not always hold its nearest copy: a child off the cell's
+    centre, or wider than the cell, is nearer from the next one."""
+    for ball in ({"type": "sphere", "center": [0.35, 0.0, 0.0], "radius": 0.04},   # off centre
+                 {"type": "sphere", "center": [0.1, 0.0, 0.0], "radius": 0.55}):   # wider than its cell
+        offsets = [(i * 0.8, 0.0, 0.0) for i in range(-8, 9)]
+        same_everywhere({"type": "repeat", "period": [0.8, 0.0, 0.0], "children": [ball]},
+                        union_of_copies(ball, offsets))
+
+
+REPEAT_HEAD = 'format = 1\n[camera]\nposition = [0.0, 1.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n'
+
+
+def test_a_child_wider_than_its_cell_gets_a_warning_with_its_key_path():
+    wide = loads_scene(REPEAT_HEAD + '[[objects]]\ntype = "repeat"\nperiod = [0.5, 0, 0]\n'
+                       '[[objects.children]]\ntype = "sphere"\ncenter = [0, 0, 0]\nradius = 0.4\n')
+    assert any(w.startswith("objects[0].period: the child is wider than its cell") for w in wide.warnings)
+    snug = loads_scene(REPEAT_HEAD + '[[objects]]\ntype = "repeat"\nperiod = [1, 0, 0]\n'
+                       '[[objects.children]]\ntype = "sphere"\ncenter = [0, 0, 0]\nradius = 0.4\n')
+    assert not snug.warnings
+
+
+def test_an_infinite_repeats_mesh_holds_the_cells_in_reach_up_to_a_stated_limit():
+    manifold3d = pytest.importorskip("manifold3d")
+    from raymarch_core.engines.mesh import MeshError, build_scene
+
+    text = (REPEAT_HEAD + '[render]\nmax_distance = {far}\n[[objects]]\ntype = "repeat"\nperiod = [1.5, 0, 1.5]\n'
+            '[[objects.children]]\ntype = "sphere"\ncenter = [0, 0, 0]\nradius = 0.3\n')
+    near = build_scene(loads_scene(text.format(far=4.0)), manifold3d)[0]
+    reach = 4.0 + math.dist((0.0, 1.0, 5.0), (0.0, 0.0, 0.0))
+    cells = 2 * int(reach / 1.5) + 1
+    assert near.volume() == pytest.approx(cells * cells * 4 / 3 * math.pi * 0.3 ** 3, rel=0.01)
+    with pytest.raises(MeshError, match=r"would need [\d,]+ copies .* at most 4,096 \(RAYMARCH_MAX_MESH_COPIES"):
+        build_scene(loads_scene(text.format(far=200.0)), manifold3d)
+
+
+@pytest.mark.parametrize(("node_toml", "path", "words"), [
+    ('type = "repeat"\nperiod = [0, 0, 0]\n' + SPHERE_CHILD, "objects[0].period", "other than 0"),
+    ('type = "repeat"\nperiod = [1, -1, 0]\n' + SPHERE_CHILD, "objects[0].period[1]", ">= 0"),
+    ('type = "repeat"\nperiod = [1, 0, 0]\nlimit = [1.5, 0, 0]\n' + SPHERE_CHILD, "objects[0].limit[0]",
+     "an integer >= 0"),
+    ('type = "repeat"\nperiod = [1, 0, 0]\nlimit = [1, 0]\n' + SPHERE_CHILD, "objects[0].limit", "3 integers"),
+    ('type = "repeat"\nperiod = [1, 0, 0]\n[[objects.children]]\ntype = "plane"\nnormal = [0, 1, 0]\noffset = 0\n',
+     "objects[0].children[0]", "a bounded node"),
+])
+def test_the_loader_refuses_a_bad_repeat(node_toml, path, words):
+    with pytest.raises(SceneError) as caught:
+        loads_scene(scene_with(node_toml), "bad.toml")
+    message = str(caught.value)
+    assert message.startswith("bad.toml: ") and f"{path}:" in message and words in message, message

@@ -107,7 +107,9 @@ def toml_value(v) -> str:
         return f'"{v}"'
     if isinstance(v, list):
         return "[" + ", ".join(toml_value(x) for x in v) + "]"
-    return repr(float(v)) if isinstance(v, float | int) and not isinstance(v, bool) else repr(v)
+    if isinstance(v, bool):
+        return repr(v).lower()
+    return repr(float(v)) if isinstance(v, float) else repr(v)  # an int stays one (a repeat's limit)
 
 
 @pytest.mark.parametrize("node_id", IDS)
