@@ -10,7 +10,9 @@ Pixel (i, j), i from the left and j from the top, is sampled at its centre:
     y = (1 - 2 (j + 0.5) / height) * h
     direction = normalize(x right + y true_up + forward)
 
-All three back-ends use exactly this rule, so they shoot the same rays.
+All three back-ends use exactly this rule, so they shoot the same rays.  With
+``render.samples = n`` (anti-aliasing, lesson 6) each pixel also shoots n x n rays on the
+grid of ``sub_pixels`` and averages their colours in linear light.
 """
 
 from __future__ import annotations
@@ -50,10 +52,23 @@ class View:
 
     def ray(self, i: int, j: int) -> tuple[Vec3, Vec3]:
         """The primary ray (origin, unit direction) through the centre of pixel (i, j)."""
-        x = (2.0 * (i + 0.5) / self.width - 1.0) * self.aspect * self.h
-        y = (1.0 - 2.0 * (j + 0.5) / self.height) * self.h
+        return self.ray_at(i + 0.5, j + 0.5)
+
+    def ray_at(self, u: float, v: float) -> tuple[Vec3, Vec3]:
+        """The ray through the image point (u, v), in pixels from the top-left corner: pixel
+        (i, j)'s centre is (i + 0.5, j + 0.5); anti-aliasing samples around it (``sub_pixels``)."""
+        x = (2.0 * u / self.width - 1.0) * self.aspect * self.h
+        y = (1.0 - 2.0 * v / self.height) * self.h
         direction = add(add(scale(self.right, x), scale(self.true_up, y)), self.forward)
         return self.origin, normalize(direction)
+
+
+def sub_pixels(n: int) -> list[tuple[float, float]]:
+    """Anti-aliasing's sub-pixel rule (``render.samples = n``): an n x n grid, each sample at
+    the centre of its cell, as offsets from the pixel's centre: ((a + 0.5) / n - 0.5, ...),
+    a, b = 0 .. n - 1, rows from the top.  Every back-end uses this rule."""
+    steps = [(a + 0.5) / n - 0.5 for a in range(n)]
+    return [(du, dv) for dv in steps for du in steps]
 
 
 def make_view(position: Vec3, target: Vec3, up: Vec3, fov: float, width: int, height: int) -> View:

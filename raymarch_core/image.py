@@ -69,7 +69,8 @@ def check_output_path(path: str | Path, inputs: tuple[str | Path, ...] = (), opt
 
 
 def write_frame(frame: Frame, path: str | Path) -> Path:
-    """PNG: sRGB-encoded RGB.  EXR: float R G B A Z steps, linear."""
+    """PNG: sRGB-encoded RGB.  EXR: float R G B A Z steps, linear, and coverage with
+    anti-aliasing (render.samples > 1: the share of each pixel's rays that hit)."""
     path = check_output_path(path)
     pixels = frame_array(frame)
     if path.suffix.lower() == ".png":
@@ -78,7 +79,11 @@ def write_frame(frame: Frame, path: str | Path) -> Path:
 
     from .render import CHANNELS
 
-    return write_pixels(pixels.astype(np.float32), path, CHANNELS)
+    if frame.coverage is None:
+        return write_pixels(pixels.astype(np.float32), path, CHANNELS)
+    coverage = np.asarray(frame.coverage, dtype=np.float32).reshape(frame.height, frame.width, 1)
+    return write_pixels(np.concatenate([pixels.astype(np.float32), coverage], axis=2), path,
+                        (*CHANNELS, "coverage"))
 
 
 EXR_DATE = "2000:01:01 00:00:00"

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from math import inf
 
 from . import escape
-from .camera import View, make_view
+from .camera import View, make_view, sub_pixels
 from .compile import compile_distance, compile_material, scene_root, used_materials
 from .light import (
     ambient_occlusion,
@@ -65,6 +65,8 @@ class Frame:
     width: int
     height: int
     data: array
+    coverage: array | None = None
+    """With anti-aliasing (render.samples > 1): per pixel, the share of its rays that hit."""
 
     def pixel(self, i: int, j: int) -> tuple[float, ...]:
         k = (j * self.width + i) * len(CHANNELS)
@@ -263,22 +265,41 @@ class WorkerError(RuntimeError):
     Its message carries the worker's traceback as text."""
 
 
-_worker: tuple[Shader, View] | None = None
+_worker: tuple[Shader, View, int] | None = None
 
 
 def _start_worker(scene: Scene, parts: Parts = REFERENCE) -> None:
     global _worker
-    _worker = (make_shader(scene, parts), view_of(scene, parts))
+    _worker = (make_shader(scene, parts), view_of(scene, parts), scene.render.samples)
 
 
 def _render_rows(rows: tuple[int, int]) -> tuple[int, array]:
     assert _worker is not None
-    shader, view = _worker
+    shader, view, n = _worker
     out = array("d")
+    if n == 1:
+        for j in range(*rows):
+            for i in range(view.width):
+                out.extend(shader(*view.ray(i, j)))
+        return rows[0], out
+    offsets = sub_pixels(n)
     for j in range(*rows):
         for i in range(view.width):
-            out.extend(shader(*view.ray(i, j)))
+            out.extend(antialiased(shader, view, i, j, offsets))
     return rows[0], out
+
+
+def antialiased(shader: Shader, view: View, i: int, j: int, offsets: list) -> tuple[float, ...]:
+    """Pixel (i, j) with anti-aliasing: the mean colour of the rays at ``offsets`` (linear light),
+    A, Z and steps of the ray through the centre (as without it), and the coverage, the share
+    of the rays that hit: (R, G, B, A, Z, steps, coverage)."""
+    centre = shader(*view.ray(i, j))
+    r = g = b = hits = 0.0
+    for du, dv in offsets:
+        s = centre if du == 0.0 and dv == 0.0 else shader(*view.ray_at(i + 0.5 + du, j + 0.5 + dv))
+        r, g, b, hits = r + s[0], g + s[1], b + s[2], hits + s[3]
+    k = len(offsets)
+    return (r / k, g / k, b / k, centre[3], centre[4], centre[5], hits / k)
 
 
 def tiles(height: int, workers: int) -> list[tuple[int, int]]:
@@ -298,15 +319,22 @@ def render(scene: Scene, workers: int | None = None, progress: Callable[[int, in
     bands = tiles(height, workers)
     done: dict[int, array] = {}
     finished = 0
+    per_pixel = len(CHANNELS) + (scene.render.samples > 1)  # and the coverage, with anti-aliasing
     for start, data in _run_bands(scene, bands, workers, parts):
         done[start] = data
-        finished += len(data) // len(CHANNELS)
+        finished += len(data) // per_pixel
         if progress:
             progress(finished, width * height)
     data = array("d")
     for start, _ in bands:
         data.extend(done[start])
-    return Frame(width, height, data)
+    if per_pixel == len(CHANNELS):
+        return Frame(width, height, data)
+    n = len(CHANNELS)
+    channels = array("d", bytes(8 * n * width * height))
+    for k in range(n):
+        channels[k::n] = data[k::per_pixel]
+    return Frame(width, height, channels, data[n::per_pixel])
 
 
 def _run_bands(scene: Scene, bands: list[tuple[int, int]], workers: int,

@@ -78,6 +78,8 @@ class Render:
     replaces relaxation when both are set."""
     ambient_occlusion: AmbientOcclusion | None = None
     """None: off (absent or false in the file)."""
+    samples: int = 1
+    """Anti-aliasing: samples x samples rays per pixel (camera.sub_pixels), colours averaged."""
 
 
 @dataclass(frozen=True)
@@ -177,6 +179,7 @@ RENDER_KEYS = {
     "relaxation": (relaxation_factor, Render.relaxation),
     "enhanced_step": (boolean, Render.enhanced_step),
     "ambient_occlusion": (ambient_occlusion, Render.ambient_occlusion),
+    "samples": (integer(1, limits.SAMPLES), Render.samples),
 }
 LIGHT_KEYS = {
     "type": (choice("directional", "point"), REQUIRED),

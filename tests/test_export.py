@@ -137,3 +137,12 @@ def test_a_bad_tolerance_is_refused(tmp_path, capsys):
         main(["mesh", str(SCENES["sphere_union_cube"]), "-o", str(tmp_path / "a.glb"), "--tolerance", "0"])
     assert caught.value.code == 2
     assert "expected a positive number" in capsys.readouterr().err
+
+
+def test_writing_a_3mf_leaves_the_locale_as_it_was(tmp_path, capsys):
+    """lib3mf sets the C locale to "C"; left so, Python would read text files as ASCII."""
+    import locale
+
+    before = locale.setlocale(locale.LC_ALL)
+    export("sphere_union_cube", "3mf", tmp_path, capsys)
+    assert locale.setlocale(locale.LC_ALL) == before

@@ -120,6 +120,13 @@ def test_preview_window_keys_mouse_reload_and_saved_view(display, tmp_path):
         assert default.shape == (SIZE[1], SIZE[0], 3)
         assert close_to(default, headless(scene)) <= 0.001, "the window shows what --engine gl renders"
 
+        window.key("a")  # anti-aliasing on: 4 x 4 passes, as render_gl averages them
+        smooth = window.shot()
+        assert close_to(smooth, headless(scene.with_render(samples=4))) <= 0.002
+        assert close_to(smooth, default) > 0.005, "the edges are smoothed"
+        window.key("a")  # and off again
+        assert close_to(window.shot(), default) == 0.0
+
         window.key("3")  # shading "steps"
         steps = window.shot()
         assert close_to(steps, default) > 0.5

@@ -5,6 +5,7 @@ Drag with the mouse to orbit the camera around its target; scroll to zoom.  Keys
     1-6  shading: mask, depth, steps, flat, normals, lit
     S    shadows: none, hard, soft          B / N   one mirror bounce more / fewer
     X    relaxation 1 <-> 1.5               F       precision single <-> double
+    A    anti-aliasing on (the scene's samples, or 4 x 4) <-> off
     R    reload the scene (it also reloads by itself when the file changes)
     P    screenshot (shot-N.png, the scene; shot-N-window.png, as shown), and
          print the matching `raymarch render` command
@@ -34,6 +35,7 @@ from pathlib import Path
 import moderngl
 import moderngl_window as mglw
 
+from ..camera import sub_pixels
 from ..engines.gl import program, set_uniforms
 from ..engines.glsl import generate
 from ..scene import SHADINGS, SHADOWS, Scene, load_scene
@@ -56,13 +58,14 @@ uniform sampler2D image;    // linear RGB, as the gl engine renders it
 uniform sampler2D overlay;  // RGBA text, top row first: a strip across the top of the window
 uniform float overlay_share; // the strip's height over the window's
 uniform bool show_overlay;
+uniform float weight;       // 1 / the passes added into the image (anti-aliasing), else 1
 out vec4 colour;
 vec3 srgb(vec3 c) {         // image.srgb_encode
     c = clamp(c, 0.0, 1.0);
     return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
 }
 void main() {
-    vec3 scene = srgb(texture(image, uv).rgb);
+    vec3 scene = srgb(weight * texture(image, uv).rgb);
     vec2 at = vec2(uv.x, (1.0 - uv.y) / overlay_share);
     vec4 text = at.y <= 1.0 ? texture(overlay, at) : vec4(0.0);
     colour = vec4(show_overlay ? mix(scene, text.rgb, text.a) : scene, 1.0);
@@ -213,7 +216,7 @@ class Preview(mglw.WindowConfig):
         self.ctx.viewport = (0, 0, width, height)
         if prog is not getattr(self, "scene_program", None):
             self.scene_program, self.scene_quad = prog, self.ctx.vertex_array(prog, [])
-        self.scene_quad.render(vertices=3)
+        weight = self.draw_scene(prog, 1 if reduced else scene.render.samples)
         self.wnd.use()
         self.ctx.viewport = (0, 0, *self.wnd.buffer_size)
         self.targets[0].use(0)
@@ -222,6 +225,7 @@ class Preview(mglw.WindowConfig):
         self.display["image"], self.display["overlay"] = 0, 1
         self.display["overlay_share"] = self.overlay.size[1] / self.wnd.buffer_size[1]
         self.display["show_overlay"] = not self.clean
+        self.display["weight"] = weight
         self.quad.render(vertices=3)
         self.ctx.finish()
         seconds = time.perf_counter() - start
@@ -236,10 +240,30 @@ class Preview(mglw.WindowConfig):
                       f"{width}x{height}", flush=True)
                 self.wnd.close()
 
+    def draw_scene(self, prog, samples: int) -> float:
+        """The scene pass; with anti-aliasing, one pass per sub-pixel offset (camera.sub_pixels)
+        added into the float target, which the display pass scales by the returned weight."""
+        if samples == 1:
+            self.scene_quad.render(vertices=3)
+            return 1.0
+        self.fbo.clear(0.0, 0.0, 0.0, 0.0)
+        self.ctx.enable(moderngl.BLEND)
+        self.ctx.blend_func = moderngl.ONE, moderngl.ONE
+        offsets = sub_pixels(samples)
+        try:
+            for offset in offsets:
+                prog["u_jitter"].value = offset
+                self.scene_quad.render(vertices=3)
+        finally:
+            self.ctx.disable(moderngl.BLEND)
+            prog["u_jitter"].value = (0.0, 0.0)
+        return 1.0 / len(offsets)
+
     def status(self) -> str:
         r = self.scene(1, 1).render
         return (f"{self.frame_ms:5.1f} ms  {r.shading}  shadows {r.shadows}  bounces {r.max_bounces}  "
-                f"relaxation {r.relaxation:g}  {self.precision}  (H: help)")
+                f"relaxation {r.relaxation:g}  {self.precision}"
+                + (f"  AA {r.samples}x{r.samples}" if r.samples > 1 else "") + "  (H: help)")
 
     def update_overlay(self, width: int, height: int) -> None:
         """The text strip: redrawn when its lines change, the frame time at most 4 times a second."""
@@ -302,6 +326,9 @@ class Preview(mglw.WindowConfig):
             self.settings["relaxation"] = 1.0 if r.relaxation != 1.0 else 1.5
         elif key == keys.F:
             self.precision = "double" if self.precision == "single" else "single"
+        elif key == keys.A:
+            self.settings["samples"] = 1 if r.samples > 1 else (self.base.render.samples if
+                                                                self.base.render.samples > 1 else 4)
         elif key == keys.R:
             self.reload()
         elif key == keys.H:

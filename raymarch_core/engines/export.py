@@ -80,6 +80,18 @@ def write_with_trimesh(parts: list, path: Path, file_type: str) -> None:
 
 
 def write_3mf(parts: list, path: Path) -> None:
+    """lib3mf's writer; it sets the C library's locale to "C" (for its decimal points) and leaves it
+    so, which would turn Python's default text encoding to ASCII: the locale is put back."""
+    import locale
+
+    saved = locale.setlocale(locale.LC_ALL)
+    try:
+        _write_3mf(parts, path)
+    finally:
+        locale.setlocale(locale.LC_ALL, saved)
+
+
+def _write_3mf(parts: list, path: Path) -> None:
     import lib3mf
 
     wrapper = lib3mf.get_wrapper()

@@ -14,6 +14,7 @@ import time
 from array import array
 from functools import lru_cache
 
+from ..camera import sub_pixels
 from ..render import Frame, view_of
 from ..scene import Scene
 from ..vec import length, sub
@@ -116,6 +117,7 @@ def uniform_values(scene: Scene, width: int, height: int) -> dict:
         "u_background": r.background, "u_epsilon": r.epsilon, "u_max_distance": r.max_distance,
         "u_normal_epsilon": r.normal_epsilon, "u_soft_k": r.soft_shadow_k,
         "u_relaxation": r.relaxation,
+        "u_jitter": (0.0, 0.0),  # the pixel's centre (a cached program keeps the last pass's offset)
     }
 
 
@@ -155,10 +157,36 @@ def render_gl(scene: Scene, precision: str = "single", generator: type[Generator
         z_steps = np.frombuffer(aux.read(), dtype=np.float32).reshape(height, width, 4)
         pixels[..., :4] = rgba[::-1]  # the float32 read-back straight into the frame's buffer,
         pixels[..., 4:] = z_steps[::-1, :, :2]  # rows from the top
+        coverage = None
+        if scene.render.samples > 1:
+            coverage = antialias(prog, vao, colour, pixels, scene.render.samples)
     finally:
         for thing in (vao, fbo, colour, aux):
             thing.release()
-    return Frame(width, height, data)
+    return Frame(width, height, data, coverage)
+
+
+def antialias(prog, vao, colour, pixels, n: int) -> array:
+    """render_gl's anti-aliasing: one pass per sub-pixel offset of camera.sub_pixels (u_jitter),
+    their colours averaged in linear light into ``pixels``, whose A, Z and steps stay the centre
+    pass's (drawn already); returns the coverage, the share of the passes that hit."""
+    import numpy as np
+
+    height, width = pixels.shape[:2]
+    total = np.zeros((height, width, 3))
+    hits = np.zeros((height, width))
+    offsets = sub_pixels(n)
+    for du, dv in offsets:
+        if du == 0.0 and dv == 0.0:
+            rgba = pixels[..., :4]  # the centre pass
+        else:
+            prog["u_jitter"].value = (du, dv)
+            vao.render(vertices=3)
+            rgba = np.frombuffer(colour.read(), dtype=np.float32).reshape(height, width, 4)[::-1]
+        total += rgba[..., :3]
+        hits += rgba[..., 3]
+    pixels[..., :3] = total / len(offsets)
+    return array("d", (hits / len(offsets)).ravel())
 
 
 def time_gl(scene: Scene, precision: str = "single", repeats: int = 1,

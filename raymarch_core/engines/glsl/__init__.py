@@ -167,7 +167,7 @@ class Generator:
         if material:
             parts.append(self.when("material", "".join(self.tree.functions[distance_functions:])
                                    + self.material_constants() + material))
-        parts += [CAMERA, *self.march_parts()]
+        parts += [self.camera(), *self.march_parts()]
         if self.needs("normal"):
             parts.append(self.when("normal", NORMAL))
         if self.needs("shade_normal"):
@@ -263,6 +263,15 @@ class Generator:
     def mirrors(self) -> str:
         """The mirror loop, its bounce rays marched as far as BOUNCE_REACH (escape.for_rays)."""
         return reach("BOUNCE_REACH", escape.for_rays(self.scene) is not None) + MIRRORS
+
+    def camera(self) -> str:
+        """The pixel rule; with anti-aliasing, the sub-pixel offset u_jitter (camera.sub_pixels)
+        that each pass of gl.render_gl sets."""
+        if self.scene.render.samples == 1:
+            return CAMERA
+        return ("uniform vec2r u_jitter;  // camera.sub_pixels: the offset from the pixel's centre\n"
+                + CAMERA.replace("real(gl_FragCoord.x);", "real(gl_FragCoord.x) + u_jitter.x;")
+                .replace("real(gl_FragCoord.y);", "real(gl_FragCoord.y) + u_jitter.y;"))
 
     def march_parts(self) -> list[str]:
         """The march, and where a primary or bounce ray may stop (escape.for_rays)."""
