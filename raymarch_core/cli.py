@@ -92,6 +92,11 @@ def run_command(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print(f"\nraymarch: interrupted; {kept_summary()}", file=sys.stderr)
         return INTERRUPTED
+    except BrokenPipeError:  # `raymarch check SCENE | head -1`: the reader has had enough
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        return 128 + signal.SIGPIPE
     except RuntimeError as err:
         from .engines.gl import GLUnavailableError, ShaderError
 

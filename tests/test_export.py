@@ -146,3 +146,14 @@ def test_writing_a_3mf_leaves_the_locale_as_it_was(tmp_path, capsys):
     before = locale.setlocale(locale.LC_ALL)
     export("sphere_union_cube", "3mf", tmp_path, capsys)
     assert locale.setlocale(locale.LC_ALL) == before
+
+
+def test_an_infinite_repeat_past_the_copy_limit_is_refused_with_its_key_path(tmp_path, capsys):
+    scene = tmp_path / "grid.toml"
+    scene.write_text('format = 1\n[camera]\nposition = [0.0, 1.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n'
+                     '[[objects]]\ntype = "repeat"\nperiod = [1.0, 0.0, 1.0]\n'
+                     '[[objects.children]]\ntype = "sphere"\ncenter = [0, 0, 0]\nradius = 0.3\n')
+    assert main(["mesh", str(scene), "-o", str(tmp_path / "grid.glb")]) == 2
+    err = capsys.readouterr().err
+    assert f"{scene}: objects[0]: a repeat would need" in err and "RAYMARCH_MAX_MESH_COPIES" in err
+    assert "nothing was written" in err and not (tmp_path / "grid.glb").exists()

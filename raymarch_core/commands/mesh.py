@@ -32,9 +32,13 @@ def run_mesh(args: argparse.Namespace) -> int:
         raise UsageError(f"raymarch mesh needs manifold3d and trimesh ({err.name} is missing): "
                          "pip install 'raymarch-workbook[mesh]'") from None
     from ..engines.export import write_meshes
+    from ..engines.mesh import MeshError
 
-    with atomic_path(path) as temporary:
-        written = write_meshes(scene, temporary, FORMATS[path.suffix.lower()], args.tolerance)
+    try:
+        with atomic_path(path) as temporary:
+            written = write_meshes(scene, temporary, FORMATS[path.suffix.lower()], args.tolerance)
+    except MeshError as err:  # a node manifold3d could not build, or a repeat past its copies
+        raise UsageError(f"{err}; nothing was written") from None
     for part in written:
         print(f"  {part.name}: {part.triangles:,} triangles, volume {part.volume:.6g}")
     print(f"{args.out}: {len(written)} object{'s' if len(written) != 1 else ''}, "

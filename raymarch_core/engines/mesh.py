@@ -68,7 +68,10 @@ def build(node: Node, ctx: MeshContext, path: str = "node"):
     """The manifold of a node and all below it, transformed.  ``path`` names the node
     (objects[2].children[0]) in the error if manifold3d fails."""
     children = [build(child, ctx, f"{path}.children[{k}]") for k, child in enumerate(node.children)]
-    solid = node.mesh(ctx, children)
+    try:
+        solid = node.mesh(ctx, children)
+    except MeshError as err:  # the node's own reason (a repeat past its copies), with its key path
+        raise MeshError(f"{path}: {err}") from None
     status = solid.status()
     if status != ctx.m3d.Error.NoError:
         raise MeshError(f"{path}: manifold3d could not build this {node.type_name}: {status.name}")
