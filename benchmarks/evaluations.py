@@ -81,25 +81,24 @@ def main() -> None:
 
 
 @contextlib.contextmanager
+def replaced(owner, name: str, value):
+    """``owner.name`` is ``value`` for the block, then what it was."""
+    keep = getattr(owner, name)
+    setattr(owner, name, value)
+    try:
+        yield
+    finally:
+        setattr(owner, name, keep)
+
+
 def no_culling():
     """Every union folded plainly, as before cull.py."""
-    keep = Union.cull_plan
-    Union.cull_plan = lambda self: None
-    try:
-        yield
-    finally:
-        Union.cull_plan = keep
+    return replaced(Union, "cull_plan", lambda self: None)
 
 
-@contextlib.contextmanager
 def no_escapes():
-    """Shadow and bounce rays marched to the light or max_distance, as before escape.py."""
-    keep = escape.plan
-    escape.plan = lambda scene: None
-    try:
-        yield
-    finally:
-        escape.plan = keep
+    """Shadow, primary and bounce rays marched to the light or max_distance, as before escape.py."""
+    return replaced(escape, "plan", lambda scene: None)
 
 
 if __name__ == "__main__":
