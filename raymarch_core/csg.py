@@ -276,6 +276,8 @@ class Union(Operator):
     def distance(self, children: tuple[SDF, ...], bound=None) -> SDF:
         culling = self.cull_plan()
         if culling is None:
+            if self.smooth == 0.0 and len(children) in (3, 4):
+                return _union_of(*children)
             return super().distance(children)
         return cull.compile_plan(culling, children, bound or cull.box_distance)
 
@@ -299,6 +301,31 @@ class Union(Operator):
 
         return union_pair
 
+
+
+def _union_of(f: SDF, g: SDF, h: SDF, k: SDF | None = None) -> SDF:
+    """min of three or four children in one closure: the pair fold's comparisons, in its order,
+    without its nested calls (the top level of most lesson scenes: the march's hot path)."""
+    if k is None:
+        def union3(x: float, y: float, z: float) -> float:
+            a = f(x, y, z)
+            b = g(x, y, z)
+            a = a if a < b else b
+            b = h(x, y, z)
+            return a if a < b else b
+
+        return union3
+
+    def union4(x: float, y: float, z: float) -> float:
+        a = f(x, y, z)
+        b = g(x, y, z)
+        a = a if a < b else b
+        b = h(x, y, z)
+        a = a if a < b else b
+        b = k(x, y, z)
+        return a if a < b else b
+
+    return union4
 
 
 @register

@@ -20,8 +20,11 @@ ADDON = ROOT / "blender_addon"
 
 
 def csg_scenes():
+    """The lesson and stress scenes with CSG.  (The gallery's twisted, bent and hollow shapes are
+    level-set meshes of hundreds of thousands of triangles, whose ray casts take minutes here:
+    tests/test_gallery.py builds them, and the registry walk checks their vertices.)"""
     return [p for p in sorted(SCENES.rglob("*.toml"))
-            if any(isinstance(n, Operator) for n in load_scene(p).nodes())]
+            if p.parent.name != "gallery" and any(isinstance(n, Operator) for n in load_scene(p).nodes())]
 
 
 @pytest.mark.parametrize("path", csg_scenes(), ids=lambda p: f"{p.parent.name}/{p.stem}")
