@@ -5,13 +5,15 @@ Each takes exactly one child.  Two kinds:
 * on the distance:  ``round`` (d - r: the surface pushed out by r, its edges rounded) and
   ``onion`` (|d| - t: a shell of thickness 2t around the surface);
 * on the point (the child is evaluated somewhere else):  ``mirror`` (fold p across axis
-  planes), ``elongate`` (stretch the child along the axes), ``twist`` and ``bend`` (turn
-  the point about an axis by an angle that grows along the shape).
+  planes), ``elongate`` (stretch the child along the axes), ``repeat`` (the child on a
+  grid: the nearest of its copies), ``twist`` and ``bend`` (turn the point about an axis by
+  an angle that grows along the shape).
 
 A distance-preserving map keeps an exact child exact.  ``twist`` and ``bend`` are not
 distance-preserving: they stretch space by up to L, their Lipschitz constant, so the
 child's value there can be L times the true distance, and a march that steps by it
-overshoots.  Dividing by L makes it a bound again (see Twist).
+overshoots.  Dividing by L makes it a bound again (see Turn).  ``repeat`` is exact only if
+it finds the nearest copy, which is not always the one in the point's own cell (see Repeat).
 """
 
 from __future__ import annotations
