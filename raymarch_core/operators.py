@@ -220,7 +220,7 @@ class Elongate(Unary):
     the cut's prism.  Exact outside where the child is exact; inside, a bound."""
 
     type_name: ClassVar[str] = "elongate"
-    KEYS: ClassVar = {"children": CHILDREN, "h": non_negative_vec3}
+    KEYS: ClassVar = {"children": CHILDREN, "h": lambda value, path: _stretch(value, path)}
     EXAMPLES: ClassVar = ({"h": [0.3, 0.0, 0.15], "children": [
         {"type": "sphere", "center": [0.0, 0.0, 0.0], "radius": 0.4}]},)
     h: tuple[float, float, float]
@@ -250,6 +250,15 @@ class Elongate(Unary):
 
     def mesh(self, ctx, children: list):
         return self.level_set_mesh(ctx, children, max(self.h))
+
+
+def _stretch(value, path: str) -> tuple[float, float, float]:
+    """Three numbers >= 0, not all 0 (0 on an axis: no stretch along it)."""
+    h = non_negative_vec3(value, path)
+    if not any(h):
+        raise KeyPathError(path, "an elongation other than 0 on at least one axis (0 on an axis: none along it)",
+                           list(h))
+    return h
 
 
 INVERSE_SWIZZLE = {"x": "zxy", "y": "yzx", "z": "xyz"}

@@ -166,6 +166,7 @@ SPHERE_CHILD = '[[objects.children]]\ntype = "sphere"\ncenter = [0, 0, 0]\nradiu
     ('type = "mirror"\naxes = ["x", "x"]\n' + SPHERE_CHILD, "objects[0].axes", "distinct axes"),
     ('type = "mirror"\naxes = []\n' + SPHERE_CHILD, "objects[0].axes", "at least one"),
     ('type = "elongate"\nh = [0.1, -0.2, 0]\n' + SPHERE_CHILD, "objects[0].h[1]", "a number >= 0"),
+    ('type = "elongate"\nh = [0, 0, 0]\n' + SPHERE_CHILD, "objects[0].h", "other than 0 on at least one axis"),
     ('type = "round"\nradius = 0\n' + SPHERE_CHILD, "objects[0].radius", "a positive number"),
     ('type = "onion"\nthickness = -1\n' + SPHERE_CHILD, "objects[0].thickness", "a positive number"),
     ('type = "round"\nradius = 0.1\n', "objects[0].children", "exactly 1 node"),
