@@ -671,9 +671,12 @@ class Repeat(Unary):
         if count > MESH_COPIES.value:
             from .engines.mesh import MeshError
 
-            what = "its limit" if self.limit is not None else f"an infinite repeat reaching {reach:g} from the origin"
+            if self.limit is not None:
+                what, fix = "its limit", "give it a smaller limit"
+            else:
+                what, fix = f"an infinite repeat reaching {reach:g} from the origin", "give it a limit"
             raise MeshError(f"a repeat would need {count:,} copies for {what}; a mesh holds at most "
-                            f"{MESH_COPIES.value:,} ({MESH_COPIES.variable} raises it): give it a smaller limit")
+                            f"{MESH_COPIES.value:,} ({MESH_COPIES.variable} raises it): {fix}")
         return list(product(*[[j * s for j in range(-top, top + 1)] for top, s in zip(tops, self.period,
                                                                                        strict=True)]))
 

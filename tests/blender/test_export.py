@@ -36,3 +36,16 @@ def test_a_lesson5_glb_opens_in_blenders_gltf_importer(fresh, tmp_path, stem):
         bm.free()
     expected = sum(s.volume() for s in build_scene(scene, manifold3d))
     assert total == pytest.approx(expected, rel=1e-6)
+
+
+def test_an_infinite_repeat_past_the_copy_limit_stops_the_blender_build_with_its_key_path(fresh, tmp_path):
+    from blender_addon import build
+    from raymarch_core.engines.mesh import MeshError
+
+    path = tmp_path / "grid.toml"
+    path.write_text('format = 1\n[camera]\nposition = [0.0, 1.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n'
+                    '[[objects]]\ntype = "repeat"\nperiod = [1.0, 0.0, 1.0]\n'
+                    '[[objects.children]]\ntype = "sphere"\ncenter = [0, 0, 0]\nradius = 0.3\n')
+    wanted = r"objects\[0\]: a repeat would need .*RAYMARCH_MAX_MESH_COPIES.*give it a limit"
+    with pytest.raises(MeshError, match=wanted):
+        build.import_scene(path, fresh)
