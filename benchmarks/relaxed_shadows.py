@@ -25,13 +25,7 @@ from raymarch_core.scene import load_scene  # noqa: E402
 
 
 def shadow_evaluations(scene, relaxed: bool) -> float:
-    keep = cost.Parts
-    if not relaxed:
-        cost.Parts = lambda **kw: keep(**{**kw, "relaxed_shadow": None})
-    try:
-        return float(cost.reference_costs(scene)[..., 2].mean())
-    finally:
-        cost.Parts = keep
+    return float(cost.reference_costs(scene, relaxed_shadows=relaxed)[..., 2].mean())
 
 
 def main() -> None:

@@ -119,6 +119,11 @@ def t_escape(p: Plan, o: Vec3, l: Vec3, hit: float, k: float | None) -> float:
     return t_out
 
 
+def reach(p: Plan, o: Vec3, d: Vec3, render) -> float:
+    """How far a primary or bounce ray from o along d is marched: max_distance, or its escape."""
+    return min(render.max_distance, t_escape(p, o, d, render.epsilon, None))
+
+
 def for_rays(scene: Scene) -> Plan | None:
     """The plan for primary and bounce rays, where it is exact: with an absolute epsilon, the
     hit threshold of hard shadows' rule (a relative one grows along the ray).  An over-relaxed

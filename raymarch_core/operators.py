@@ -23,7 +23,7 @@ from math import cos, radians, sin, sqrt
 from typing import ClassVar
 
 from .nodes import CHILDREN, SDF, Bounds, Node, register
-from .schema import KeyPathError, choice, positive, vec3
+from .schema import KeyPathError, choice, number, positive, vec3
 from .shapes import SWIZZLE, Cylinder
 
 AXIS = choice("x", "y", "z")
@@ -97,6 +97,22 @@ def non_negative_vec3(value, path: str) -> tuple[float, float, float]:
         if c < 0.0:
             raise KeyPathError(f"{path}[{k}]", "a number >= 0", c)
     return v
+
+
+def turn_rate(value, path: str) -> float:
+    x = number(value, path)
+    if x == 0.0:
+        raise KeyPathError(path, "a rate other than 0, in degrees per unit length (0 turns nothing)", value)
+    return x
+
+
+def stretch_vec3(value, path: str) -> tuple[float, float, float]:
+    """Three numbers >= 0, not all 0 (0 on an axis: no stretch along it)."""
+    h = non_negative_vec3(value, path)
+    if not any(h):
+        raise KeyPathError(path, "an elongation other than 0 on at least one axis (0 on an axis: none along it)",
+                           list(h))
+    return h
 
 
 # --- on the distance ---------------------------------------------------------------------
@@ -220,7 +236,7 @@ class Elongate(Unary):
     the cut's prism.  Exact outside where the child is exact; inside, a bound."""
 
     type_name: ClassVar[str] = "elongate"
-    KEYS: ClassVar = {"children": CHILDREN, "h": lambda value, path: _stretch(value, path)}
+    KEYS: ClassVar = {"children": CHILDREN, "h": stretch_vec3}
     EXAMPLES: ClassVar = ({"h": [0.3, 0.0, 0.15], "children": [
         {"type": "sphere", "center": [0.0, 0.0, 0.0], "radius": 0.4}]},)
     h: tuple[float, float, float]
@@ -252,15 +268,6 @@ class Elongate(Unary):
         return self.level_set_mesh(ctx, children, max(self.h))
 
 
-def _stretch(value, path: str) -> tuple[float, float, float]:
-    """Three numbers >= 0, not all 0 (0 on an axis: no stretch along it)."""
-    h = non_negative_vec3(value, path)
-    if not any(h):
-        raise KeyPathError(path, "an elongation other than 0 on at least one axis (0 on an axis: none along it)",
-                           list(h))
-    return h
-
-
 INVERSE_SWIZZLE = {"x": "zxy", "y": "yzx", "z": "xyz"}
 """(across, across, along) back to (x, y, z): the inverse of shapes.SWIZZLE."""
 
@@ -283,7 +290,7 @@ class Turn(Unary):
     ``divide`` False (not a scene key) leaves out the division by L, for the tests and the
     stress case that show the overshoot it prevents."""
 
-    KEYS: ClassVar = {"children": CHILDREN, "axis": AXIS, "rate": lambda v, path: _rate(v, path)}
+    KEYS: ClassVar = {"children": CHILDREN, "axis": AXIS, "rate": turn_rate}
     rate: float
     axis: str = "y"
     divide: bool = True
@@ -360,14 +367,6 @@ class Turn(Unary):
 
         return turned
 
-    def sample(self, children: tuple, material: int):
-        g, turn, f = children[0], self.turned(), self.distance((lambda x, y, z: children[0](x, y, z)[0],))
-
-        def sample(x: float, y: float, z: float) -> tuple[float, int]:
-            return f(x, y, z), g(*turn(x, y, z))[1]
-
-        return sample
-
     def glsl_source(self) -> str:
         return Cylinder.GLSL + GLSL_SIN_COS
 
@@ -419,15 +418,6 @@ void sin_cos(real x, out real s, out real c) {  // operators.Turn: GLSL has no s
 """
 """sin and cos, written out: the pieces of pi / 2 are float-exact, so the literals mean the same
 in float and double, and the double path matches the reference to double precision."""
-
-
-def _rate(value, path: str) -> float:
-    from .schema import number
-
-    x = number(value, path)
-    if x == 0.0:
-        raise KeyPathError(path, "a rate other than 0, in degrees per unit length (0 turns nothing)", value)
-    return x
 
 
 def _assemble(axis: str):
@@ -590,19 +580,14 @@ class Repeat(Unary):
         return repeated
 
     def sample(self, children: tuple, material: int):
+        """The distance closure over the child's samples, keeping the nearest copy's material."""
         child = children[0]
-        best_material = [material]
-
-        def child_distance(x: float, y: float, z: float) -> float:
-            return child(x, y, z)[0]
-
-        f = self.distance((child_distance,))
-        g = self.distance((lambda x, y, z: _remember(child(x, y, z), best_material),))
+        best = [1e30, material]
+        f = self.distance((lambda x, y, z: _remember(child(x, y, z), best),))
 
         def sample(x: float, y: float, z: float) -> tuple[float, int]:
-            best_material[:] = [1e30, material]
-            g(x, y, z)
-            return f(x, y, z), best_material[1]
+            best[:] = [1e30, material]
+            return f(x, y, z), best[1]
 
         return sample
 
@@ -660,8 +645,6 @@ class Repeat(Unary):
         """The offsets of the copies a mesh holds: every cell of a limited repeat; for an infinite
         one, the cells within reach, |k period| <= max_distance + |camera| (all the marcher can
         see from the camera, measured generously).  At most limits.MESH_COPIES of them."""
-        from itertools import product
-
         from .limits import MESH_COPIES
 
         reach = ctx.plane_half_size + sum(c * c for c in ctx.plane_centre) ** 0.5
@@ -677,8 +660,14 @@ class Repeat(Unary):
                 what, fix = f"an infinite repeat reaching {reach:g} from the origin", "give it a limit"
             raise MeshError(f"a repeat would need {count:,} copies for {what}; a mesh holds at most "
                             f"{MESH_COPIES.value:,} ({MESH_COPIES.variable} raises it): {fix}")
-        return list(product(*[[j * s for j in range(-top, top + 1)] for top, s in zip(tops, self.period,
-                                                                                       strict=True)]))
+        return self.offsets(tops)
+
+    def offsets(self, tops) -> list[tuple[float, float, float]]:
+        """Every k * period with |k| <= top on each axis (0 on an axis not repeated)."""
+        from itertools import product
+
+        return list(product(*[[j * s for j in range(-top, top + 1)] if s > 0.0 else [0.0]
+                              for top, s in zip(tops, self.period, strict=True)]))
 
     def mesh(self, ctx, children: list):
         solid, m3d = children[0], ctx.m3d
@@ -695,16 +684,10 @@ class Repeat(Unary):
             raise NoGroundTruth("an infinite repeat has no finite set of copies to intersect")
         child = self.children[0]
         out: list = []
-        for offset in self.copies_of_limit():
+        for offset in self.offsets(self.limit):
             shifted = tuple(o[k] - offset[k] for k in range(3))
             out = analytic.union(out, analytic.spans_of(child, shifted, d, obj))
         return out
-
-    def copies_of_limit(self) -> list[tuple[float, float, float]]:
-        from itertools import product
-
-        return list(product(*[[j * s for j in range(-self.limit[k], self.limit[k] + 1)] if s > 0.0 else [0.0]
-                              for k, s in enumerate(self.period)]))
 
 
 def _remember(sample: tuple[float, int], best: list) -> float:

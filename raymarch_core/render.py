@@ -138,8 +138,7 @@ def make_shader(scene: Scene, parts: Parts = REFERENCE) -> Shader:
         if way_out is None:
             t, steps, status = march_ray(origin, d, 0.0)
         else:  # as far as it could still hit something (escape.py)
-            t, steps, status = march_ray(origin, d, 0.0, min(r.max_distance,
-                                                             escape.t_escape(way_out, origin, d, r.epsilon, None)))
+            t, steps, status = march_ray(origin, d, 0.0, escape.reach(way_out, origin, d, r))
         if status != HIT:
             if steps_mode:
                 v = steps / r.max_steps
@@ -215,7 +214,7 @@ def _lit_colour(scene: Scene, sdf: SDF, parts: Parts) -> HitColour:
         if way_out is None:
             t, _, status = march_on(o, d, path)
         else:  # as far as it could still hit something (escape.py)
-            t, _, status = march_on(o, d, path, min(r.max_distance, escape.t_escape(way_out, o, d, r.epsilon, None)))
+            t, _, status = march_on(o, d, path, escape.reach(way_out, o, d, r))
         return t, status == HIT
 
     if parts.follow_mirrors is not None:

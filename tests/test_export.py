@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from raymarch_core.cli import main
-from raymarch_core.engines.export import srgb
+from raymarch_core.image import srgb_encode
 from raymarch_core.paths import lesson_scenes
 from raymarch_core.scene import load_scene
 
@@ -120,7 +120,7 @@ def test_a_3mf_carries_each_objects_colour_in_srgb(tmp_path, capsys):
     with zipfile.ZipFile(out) as archive:
         model = archive.read("3D/3dmodel.model").decode()
     for obj in scene.objects:
-        r, g, b = (round(255 * srgb(c)) for c in scene.materials[scene.material_index(obj.material)].color)
+        r, g, b = srgb_encode(np.asarray(scene.materials[scene.material_index(obj.material)].color))
         assert f'displaycolor="#{r:02X}{g:02X}{b:02X}FF"' in model
 
 

@@ -26,20 +26,8 @@ def test_relaxed_shadow_rays_cost_less_and_both_engines_count_them_alike(stem):
     # float32 against float64 decides a handful of overlap tests otherwise (a step taken back)
     assert (ours != theirs).any(axis=2).mean() < 0.02
     assert abs(int(ours[..., 2].sum()) - int(theirs[..., 2].sum())) <= 0.005 * ours[..., 2].sum()
-    plain_shadows = reference_costs_with(relaxed, Parts(relaxed_shadow=None))
+    plain_shadows = reference_costs(relaxed, relaxed_shadows=False)[..., 2].sum()
     assert ours[..., 2].sum() < plain_shadows
-
-
-def reference_costs_with(scene, parts) -> int:
-    """The shadow phase's evaluations with these parts (the counter's own parts, less one)."""
-    from raymarch_core.checks import cost
-
-    keep = cost.Parts
-    try:
-        cost.Parts = lambda **kw: keep(**{**kw, "relaxed_shadow": parts.relaxed_shadow})
-        return int(cost.reference_costs(scene)[..., 2].sum())
-    finally:
-        cost.Parts = keep
 
 
 def test_relaxed_hard_shadows_decide_as_plain_ones():

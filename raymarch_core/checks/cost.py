@@ -68,8 +68,9 @@ def counted_distance(node: Node | None, counter: Counter) -> SDF:
     return transformed(node, counted(f, counter) if not node.children else f)
 
 
-def reference_costs(scene: Scene) -> np.ndarray:
-    """(height, width, 4): the reference's evaluations per pixel and phase, in this process."""
+def reference_costs(scene: Scene, relaxed_shadows: bool = True) -> np.ndarray:
+    """(height, width, 4): the reference's evaluations per pixel and phase, in this process.
+    ``relaxed_shadows`` False: plain shadow rays even where relaxation is set (to compare)."""
     from .. import light, reflect
 
     counter = Counter()
@@ -106,7 +107,8 @@ def reference_costs(scene: Scene) -> np.ndarray:
 
     parts = Parts(sdf=counted_distance(scene_root(scene), counter),
                   estimate_normal=phase(1, light.estimate_normal), hard_shadow=shadow_ray(light.hard_shadow),
-                  soft_shadow=shadow_ray(light.soft_shadow), relaxed_shadow=shadow_ray(light.relaxed_shadow),
+                  soft_shadow=shadow_ray(light.soft_shadow),
+                  relaxed_shadow=shadow_ray(light.relaxed_shadow) if relaxed_shadows else None,
                   follow_mirrors=bounces)
     shader, view = make_shader(scene, parts), view_of(scene)
     primary_escape = int(escape.for_rays(scene) is not None and scene.render.shading != "steps")

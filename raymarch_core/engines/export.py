@@ -33,11 +33,6 @@ class Exported:
     """manifold3d's volume of the solid, before writing."""
 
 
-def srgb(c: float) -> float:
-    c = min(max(c, 0.0), 1.0)
-    return 12.92 * c if c <= 0.0031308 else 1.055 * c ** (1.0 / 2.4) - 0.055
-
-
 def object_names(scene: Scene) -> list[str]:
     """objects[0]-sphere, objects[1]-union, ...: unique, and readable in a mesh viewer."""
     return [f"objects[{k}]-{obj.type_name}" for k, obj in enumerate(scene.objects)]
@@ -93,6 +88,9 @@ def write_3mf(parts: list, path: Path) -> None:
 
 def _write_3mf(parts: list, path: Path) -> None:
     import lib3mf
+    import numpy as np
+
+    from ..image import srgb_encode
 
     wrapper = lib3mf.get_wrapper()
     model = wrapper.CreateModel()
@@ -110,9 +108,9 @@ def _write_3mf(parts: list, path: Path) -> None:
             triangle.Indices[0], triangle.Indices[1], triangle.Indices[2] = (int(i) for i in f)
             triangles.append(triangle)
         obj.SetGeometry(positions, triangles)
-        r, g, b = (srgb(c) for c in material.color)
+        r, g, b = (int(c) for c in srgb_encode(np.asarray(material.color)))
         obj.SetObjectLevelProperty(group.GetResourceID(),
-                                   group.AddMaterial(material.name, wrapper.FloatRGBAToColor(r, g, b, 1.0)))
+                                   group.AddMaterial(material.name, wrapper.RGBAToColor(r, g, b, 255)))
         model.AddBuildItem(obj, wrapper.GetIdentityTransform())
     writer = model.QueryWriter("3mf")
     writer.SetDecimalPrecision(9)
