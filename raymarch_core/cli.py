@@ -211,7 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
                                         "the lesson's functions in FILE (default: the lesson's exercise.py; a "
                                         "folder means its mymarcher.py), and draw the lesson's scene with them "
                                         "beside the reference, in out/lessonN/check.png.")
-    lesson.add_argument("number", type=int, choices=range(1, 6), metavar="N", help="the lesson, 1 to 5")
+    lesson.add_argument("number", type=int, choices=range(1, 7), metavar="N", help="the lesson, 1 to 6")
     lesson.add_argument("--check", nargs="?", const="", default=None, metavar="FILE",
                         help="grade this file (default: lessons/0N_*/exercise.py; a folder: its mymarcher.py)")
     lesson.add_argument("--watch", action="store_true",

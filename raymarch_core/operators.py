@@ -18,6 +18,7 @@ it finds the nearest copy, which is not always the one in the point's own cell (
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from math import cos, radians, sin, sqrt
 from typing import ClassVar
@@ -350,11 +351,12 @@ class Turn(Unary):
                 f"    vec3r op_q = vec3r(op_c * op_w.x - op_s * op_w.y, op_s * op_w.x + op_c * op_w.y, op_w.z)"
                 f".{INVERSE_SWIZZLE[self.axis]};\n")
 
-    def distance(self, children: tuple[SDF, ...]) -> SDF:
+    def distance(self, children: tuple[SDF, ...], stretch: Callable[[float], float] | None = None) -> SDF:
+        """``stretch``: L(rho) in place of the node's own (lesson 6's check puts the learner's there)."""
         from .sdf import splitter
 
         f, turn, region, split = children[0], self.turned(), self.region().distance(), splitter(self.axis)
-        rho_max, stretch, divide = self.reach()[0], self.stretch, self.divide
+        rho_max, stretch, divide = self.reach()[0], stretch or self.stretch, self.divide
 
         def turned(x: float, y: float, z: float) -> float:
             a, b, _ = split(x, y, z)

@@ -102,6 +102,8 @@ class Parts:
     relaxed_shadow: Callable | None = relaxed_shadow
     """Shadow rays with ``render.relaxation`` set; None: hard_shadow or soft_shadow even then."""
     reflect: Callable = reflect
+    ambient_occlusion: Callable = ambient_occlusion
+    sub_pixels: Callable[[int], list[tuple[float, float]]] = sub_pixels
     follow_mirrors: Callable | None = None
     """None: reflect.follow_mirrors with ``reflect`` above; else f(origin, d, t, march, surface,
     max_bounces, background) with march(o, d, path) -> (t, hit)."""
@@ -199,7 +201,7 @@ def _lit_colour(scene: Scene, sdf: SDF, parts: Parts) -> HitColour:
         v = (-d[0], -d[1], -d[2])
         n = parts.estimate_normal(sdf, p, r.normal_epsilon, v)
         m = materials[material_at(*p)]
-        occlusion = 1.0 if ao is None else ambient_occlusion(sdf, p, n, ao.samples, ao.step, ao.strength)
+        occlusion = 1.0 if ao is None else parts.ambient_occlusion(sdf, p, n, ao.samples, ao.step, ao.strength)
         colour = lit(p, n, v, m.color, m.ambient, m.diffuse, m.specular, m.shininess,
                      scene.lights, shadow, delta, r.max_distance, parts.lambert, parts.blinn_phong, occlusion)
         return colour, m.reflectivity, n, delta
@@ -264,24 +266,24 @@ class WorkerError(RuntimeError):
     Its message carries the worker's traceback as text."""
 
 
-_worker: tuple[Shader, View, int] | None = None
+_worker: tuple[Shader, View, list[tuple[float, float]] | None] | None = None
 
 
 def _start_worker(scene: Scene, parts: Parts = REFERENCE) -> None:
     global _worker
-    _worker = (make_shader(scene, parts), view_of(scene, parts), scene.render.samples)
+    n = scene.render.samples
+    _worker = (make_shader(scene, parts), view_of(scene, parts), parts.sub_pixels(n) if n > 1 else None)
 
 
 def _render_rows(rows: tuple[int, int]) -> tuple[int, array]:
     assert _worker is not None
-    shader, view, n = _worker
+    shader, view, offsets = _worker
     out = array("d")
-    if n == 1:
+    if offsets is None:
         for j in range(*rows):
             for i in range(view.width):
                 out.extend(shader(*view.ray(i, j)))
         return rows[0], out
-    offsets = sub_pixels(n)
     for j in range(*rows):
         for i in range(view.width):
             out.extend(antialiased(shader, view, i, j, offsets))

@@ -13,7 +13,7 @@ from raymarch_core.course.lessons import LESSONS
 from raymarch_core.image import read_image
 
 
-@pytest.mark.parametrize("number", range(1, 6))
+@pytest.mark.parametrize("number", range(1, 7))
 def test_the_solution_passes_and_its_picture_matches(number, tmp_path, capsys):
     path = write(tmp_path, solution(number), "solution.py")
     assert main(["lesson", str(number), "--check", str(path), "-o", str(tmp_path)]) == 0
@@ -28,7 +28,7 @@ def test_the_solution_passes_and_its_picture_matches(number, tmp_path, capsys):
     assert pixels.shape == (240, 320, 3)
 
 
-@pytest.mark.parametrize("number", range(1, 6))
+@pytest.mark.parametrize("number", range(1, 7))
 def test_the_unwritten_exercise_says_so_for_every_function(number, tmp_path, capsys):
     assert main(["lesson", str(number), "--check", "-o", str(tmp_path)]) == 1
     out = capsys.readouterr().out

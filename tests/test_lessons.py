@@ -11,9 +11,9 @@ from conftest import ROOT, SCENES
 LESSONS = sorted((ROOT / "lessons").glob("0*_*/README.md"))
 
 
-def test_five_lessons_in_the_seed_order():
+def test_the_seed_s_five_lessons_in_its_order_then_lesson_6():
     names = [p.parent.name for p in LESSONS]
-    assert names == ["01_marcher", "02_sdf", "03_light_and_shadow", "04_reflection", "05_csg"]
+    assert names == ["01_marcher", "02_sdf", "03_light_and_shadow", "04_reflection", "05_csg", "06_beyond_the_seed"]
 
 
 def test_code_excerpts_match_the_source():

@@ -56,14 +56,14 @@ def _write(tmp_path, text, name="m.py"):
 
 
 def complete_marcher(folder) -> str:
-    """mymarcher.py grown through the five lessons with --new, each stub then written as the
+    """mymarcher.py grown through the six lessons with --new, each stub then written as the
     solutions write it (with their helpers)."""
-    for n in range(1, 6):
+    for n in range(1, 7):
         assert main(["lesson", str(n), "--new", str(folder)]) == 0
     path = folder / "mymarcher.py"
     text = path.read_text()
     helpers = []
-    for n in range(1, 6):
+    for n in range(1, 7):
         for name, source in functions(solution(n)).items():
             if name in functions(text):
                 text = text.replace(functions(text)[name], source)
@@ -74,15 +74,18 @@ def complete_marcher(folder) -> str:
     return text
 
 
-def test_a_complete_mymarcher_passes_lesson_5_and_renders_every_lesson_scene(tmp_path, capsys):
+def test_a_complete_mymarcher_passes_lessons_5_and_6_and_renders_every_lesson_scene(tmp_path, capsys):
     folder = tmp_path / "me"
     complete_marcher(folder)
     assert main(["lesson", "5", "--check", str(folder), "-o", str(tmp_path / "out"), "--size", "64x48"]) == 0
     out = capsys.readouterr().out
     assert "4 of 4 functions passed" in out and " 0 of 3072 pixels differ" in out
+    assert main(["lesson", "6", "--check", str(folder), "-o", str(tmp_path / "out"), "--size", "64x48"]) == 0
+    out = capsys.readouterr().out
+    assert "7 of 7 functions passed" in out and " 0 of 3072 pixels differ" in out
     module = load_exercise(folder / "mymarcher.py")
     scenes = [path for lesson in LESSONS for path in lesson.scenes]
-    assert len(scenes) == 12
+    assert len(scenes) == 15
     for path in scenes:
         scene = load_scene(path).with_render(width=40, height=30)
         made = assemble(module, scene)
@@ -93,6 +96,10 @@ def test_a_complete_mymarcher_passes_lesson_5_and_renders_every_lesson_scene(tmp
     assert {"follow_mirrors", "reflect", "hard_shadow", "blinn_phong"} <= set(with_mirrors.yours)
     smooth = assemble(module, load_scene(ROOT / "scenes" / "lesson5" / "smooth_blend.toml"))
     assert "smooth_union" in smooth.yours and "smooth difference" in smooth.project
+    beyond = assemble(module, load_scene(ROOT / "scenes" / "lesson6" / "workshop.toml"))
+    assert {"sdf_capsule", "op_round", "op_onion", "repeat_point", "twist_bound", "ambient_occlusion"} <= set(
+        beyond.yours)
+    assert "sub_pixels" in assemble(module, load_scene(ROOT / "scenes" / "lesson6" / "antialias.toml")).yours
 
 
 def test_running_mymarcher_renders_the_lesson_scenes(tmp_path):
@@ -101,7 +108,7 @@ def test_running_mymarcher_renders_the_lesson_scenes(tmp_path):
     result = subprocess.run([sys.executable, str(folder / "mymarcher.py"), "8x6"], capture_output=True, text=True,
                             timeout=300, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert len(list((folder / "out").glob("*.png"))) == 12
+    assert len(list((folder / "out").glob("*.png"))) == 15
     assert "primitives.png: yours: camera_frame, pixel_ray, march" in result.stdout
 
 

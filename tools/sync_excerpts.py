@@ -11,9 +11,11 @@ An excerpt is written in a README as
     ```
     <!-- /excerpt -->
 
-naming a file and a top-level function, class or constant in it, or a method of a
-class as ``Class.method`` (so that a lesson shows a node's distance, not its mesh).
-A constant that holds GLSL (a string) is shown as its text, in a ```glsl block.
+naming a file and a top-level function, class or constant in it, or a method or a
+constant of a class as ``Class.method`` (so that a lesson shows a node's distance, not
+its mesh).  A constant that holds GLSL (a string) is shown as its text, in a ```glsl block.
+A scene file and a node type (``scenes/lesson6/workshop.toml repeat``) name the GLSL the gl
+engine generates for that node of that scene.
 
 A lesson's list of exercises is written as ``<!-- exercises: N -->`` ...
 ``<!-- /exercises -->`` and made from the grader's own list (course/exercises/), so
@@ -31,8 +33,31 @@ ROOT = Path(__file__).resolve().parent.parent
 BLOCK = re.compile(r"(<!-- excerpt: (\S+) ([\w.]+) -->\n)```\w*\n.*?```\n(<!-- /excerpt -->)", re.S)
 
 
+def _module(path: str):
+    import importlib
+
+    sys.path.insert(0, str(ROOT))
+    return importlib.import_module(path.removesuffix(".py").replace("/", "."))
+
+
+def generated(path: str, node: str) -> tuple[str, str]:
+    """("glsl", the function the gl engine generates for the first ``node`` of the scene)."""
+    sys.path.insert(0, str(ROOT))
+    from raymarch_core.engines.glsl import generate
+    from raymarch_core.scene import load_scene
+
+    source = generate(load_scene(ROOT / path))
+    found = re.search(rf"^real n\d+\(vec3r p\) {{  // {re.escape(node)}\n.*?^}}\n", source, re.S | re.M)
+    if found is None:
+        raise SystemExit(f"{path}: the generated GLSL has no {node} node")
+    return "glsl", found.group(0)
+
+
 def excerpt(path: str, name: str) -> tuple[str, str]:
-    """(language, text) of a top-level definition or a constant's string value."""
+    """(language, text) of a top-level definition or a constant's string value; for a scene
+    (.toml), the GLSL generated for its first node of that type."""
+    if path.endswith(".toml"):
+        return generated(path, name)
     source = (ROOT / path).read_text()
     if "." in name:
         owner, method = name.split(".", 1)
@@ -43,17 +68,19 @@ def excerpt(path: str, name: str) -> tuple[str, str]:
                         lines = source.splitlines()[item.lineno - 1:item.end_lineno]
                         indent = len(lines[0]) - len(lines[0].lstrip())
                         return "python", "\n".join(line[indent:] for line in lines) + "\n"
+                    if isinstance(item, ast.AnnAssign | ast.Assign) and method in (
+                            [getattr(t, "id", None) for t in item.targets] if isinstance(item, ast.Assign)
+                            else [getattr(item.target, "id", None)]):
+                        value = getattr(_module(path), owner).__dict__[method]
+                        if isinstance(value, str):
+                            return "glsl", value.strip("\n") + "\n"
         raise SystemExit(f"{path}: no method {name}")
     for node in ast.parse(source).body:
         if isinstance(node, ast.FunctionDef | ast.ClassDef) and node.name == name:
             start = min([node.lineno] + [d.lineno for d in node.decorator_list])
             return "python", "\n".join(source.splitlines()[start - 1:node.end_lineno]) + "\n"
         if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == name for t in node.targets):
-            import importlib
-
-            sys.path.insert(0, str(ROOT))
-            module = importlib.import_module(path.removesuffix(".py").replace("/", "."))
-            value = getattr(module, name)
+            value = getattr(_module(path), name)
             if isinstance(value, str):
                 return "glsl", value.strip("\n") + "\n"
     raise SystemExit(f"{path}: no top-level {name}")
@@ -67,7 +94,10 @@ def exercise_list(lesson: int) -> str:
     sys.path.insert(0, str(ROOT))
     from raymarch_core.course.exercises import EXERCISES as ALL
 
-    rows = "\n".join(f"| `{ex.signature}` | {ex.topic} | {'; '.join(c.name for c in ex.cases)} |"
+    def cell(text: str) -> str:  # a | in a cell (|p - c|) would end the cell
+        return text.replace("|", "\\|")
+
+    rows = "\n".join(f"| `{ex.signature}` | {cell(ex.topic)} | {cell('; '.join(c.name for c in ex.cases))} |"
                      for ex in ALL[lesson])
     return (f"Write these functions in [exercise.py](exercise.py), then grade them:\n\n"
             f"    raymarch lesson {lesson} --check                 # or: raymarch lesson {lesson} --check my_file.py\n"

@@ -4,7 +4,8 @@
 
 Each diagram is a function of one lesson; nothing is drawn by hand: the circles along the
 ray are march.march's steps, the fields are sdf.py's nodes, the stencil and the penumbra
-are light.py's, the mirror is reflect.reflect, the curves are csg.py's operators.
+are light.py's, the mirror is reflect.reflect, the curves are csg.py's operators, lesson 6's fields are
+shapes.py's and operators.py's nodes.
 """
 
 from __future__ import annotations
@@ -280,6 +281,44 @@ def csg_fields(path: Path) -> Path:
                                 "and near cut edges (its contours bend)")
 
 
+def operator_fields(path: Path) -> Path:
+    """Lesson 6's capsule, and round, onion and repeat on a box, in the slice z = 0."""
+    from ..operators import Onion, Repeat, Round
+    from ..shapes import Capsule
+
+    box = Box(center=(0.0, 0.0, 0.0), half_size=(0.5, 0.3, 0.4))
+    kinds = (("capsule: |p - a - h (b - a)| - r", compile_distance(Capsule(a=(-0.8, -0.4, 0.0), b=(0.7, 0.5, 0.0),
+                                                                           radius=0.35))),
+             ("round: d - r (r = 0.3)", compile_distance(Round(radius=0.3, children=(box,)))),
+             ("onion: |d| - t (t = 0.1)", compile_distance(Onion(thickness=0.1, children=(box,)))),
+             ("repeat (period 1.3 along x, limit 1)", compile_distance(Repeat(
+                 period=(1.3, 0.0, 0.0), limit=(1, 0, 0), children=(Box(center=(0.0, 0.0, 0.0),
+                                                                        half_size=(0.35, 0.3, 0.4)),)))))
+    return _fields(path, kinds, "Lesson 6's shape and operators in the slice z = 0: round keeps the outside "
+                                "contours of the box, onion doubles its surface, repeat copies it")
+
+
+def twist_stretch(path: Path) -> Path:
+    """The twist's stretch L(rho) against the two bounds beginners use instead."""
+    import numpy as np
+
+    from .exercises.lesson6 import twist_bound
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 3.0), dpi=DPI)
+    a = np.linspace(0.0, 4.0, 200)
+    ax.plot(a, [twist_bound(1.0, v) for v in a], linewidth=2, label="L = (a + sqrt(a² + 4)) / 2: the shear's stretch")
+    ax.plot(a, np.hypot(1.0, a), linestyle="--", label="sqrt(1 + a²): too small, the march can overshoot")
+    ax.plot(a, 1.0 + a, linestyle=":", label="1 + a: safe, but more steps")
+    ax.set_xlabel("a = |k| rho: the turn rate times the radius from the axis", fontsize=8)
+    ax.set_ylabel("stretch", fontsize=8)
+    ax.legend(fontsize=7)
+    ax.set_title("How much a twist stretches space at radius rho: the twist divides its child's distance by L",
+                 fontsize=8)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 DIAGRAMS = {
     "01_marcher": (("diagram-circles.png", unbounding_circles),),
     "02_sdf": (("diagram-fields.png", primitive_fields), ("diagram-torus.png", implicit_torus)),
@@ -287,6 +326,7 @@ DIAGRAMS = {
                             ("diagram-penumbra.png", penumbra)),
     "04_reflection": (("diagram-reflect.png", mirror),),
     "05_csg": (("diagram-csg-curves.png", csg_curves), ("diagram-csg-fields.png", csg_fields)),
+    "06_beyond_the_seed": (("diagram-operators.png", operator_fields), ("diagram-twist-stretch.png", twist_stretch)),
 }
 
 

@@ -49,6 +49,7 @@ LESSONS = [
     Lesson(4, "04_reflection", "Reflection", "Réflexion", "lesson4/mirrors"),
     Lesson(5, "05_csg", "Union, intersection, difference", "Union, intersection, différence",
            "lesson5/sphere_difference_cube"),
+    Lesson(6, "06_beyond_the_seed", "Beyond the seed", "Au-delà du cours", "lesson6/workshop"),
 ]
 
 
@@ -184,4 +185,51 @@ def what_goes_wrong(root: Path = ROOT / "lessons") -> list[str]:
     right, wrong = pair(root, "05_csg", "sharp-seams", render(scene("lesson5/smooth_blend")), render(sharp))
     differ = int((np.abs(right[..., :3] - wrong[..., :3]) > 1 / 255).any(axis=2).sum())
     figures.append(f"lesson 5: without smoothing, {differ} pixels change (the seams)")
+    figures += beyond_the_seed(root)
+    return figures
+
+
+def beyond_the_seed(root: Path) -> list[str]:
+    """Lesson 6's pairs: the twist undivided, the repeat's own cell only, no AO, no AA."""
+    import numpy as np
+
+    from ..compile import scene_root
+    from .exercises.lesson6 import repeat_point
+    from .mine import learner_sdf
+
+    figures = []
+    folder = "06_beyond_the_seed"
+    # The twist not divided by its bound: rays pass through the box (they miss it, or stop on a farther layer).
+    twist = scene("stress/twist_bound")
+    naive = replace(twist, objects=tuple(replace(o, divide=False) for o in twist.objects))
+    right, wrong = pair(root, folder, "twist-undivided", render(twist), render(naive))
+    hit = right[..., 3] > 0.5
+    through = hit & ((wrong[..., 3] < 0.5) | (wrong[..., 4] > right[..., 4] + 0.01))
+    figures.append(f"lesson 6: the twist undivided, {int(through.sum())} of {int(hit.sum())} rays that meet the box "
+                   "pass through it")
+
+    # A repeat evaluated in the point's own cell only, with its child off the cell's centre.
+    grid = scene("gallery/repeat")
+    one_cell = learner_sdf(scene_root(grid), lambda name: repeat_point if name == "repeat_point" else None)
+    right, wrong = pair(root, folder, "repeat-own-cell", render(grid), render(grid, parts=Parts(sdf=one_cell)))
+    differ = int((np.abs(right[..., :3] - wrong[..., :3]) > 1 / 255).any(axis=2).sum())
+    figures.append(f"lesson 6: the repeat's own cell only, with the child off its centre: {differ} pixels change")
+
+    # Ambient occlusion off, then on.
+    occluded = scene("lesson6/repeat_occlusion")
+    right, wrong = pair(root, folder, "no-occlusion", render(occluded),
+                        render(replace(occluded, render=replace(occluded.render, ambient_occlusion=None))))
+    darker = (wrong[..., :3] - right[..., :3]).max(axis=2)
+    figures.append(f"lesson 6: ambient occlusion darkens {int((darker > 1 / 255).sum())} pixels, by up to "
+                   f"{darker.max():.3f}")
+
+    # Anti-aliasing: the same edges at 1 and at 3 x 3 rays a pixel, enlarged 4 times.
+    right = frame_array(render(scene("lesson6/antialias")))
+    wrong = frame_array(render(scene("lesson6/antialias", samples=1)))
+    crop = (slice(34, 74), slice(66, 116))  # the sphere's right side and the box's top left corner
+    image = np.concatenate([srgb_encode(wrong[crop][..., :3]), srgb_encode(right[crop][..., :3])], axis=1)
+    image = image.repeat(4, axis=0).repeat(4, axis=1)
+    write_pixels(image, root / folder / "images" / "edge-before-after.png", ("R", "G", "B"))
+    differ = int((np.abs(right[..., :3] - wrong[..., :3]) > 1 / 255).any(axis=2).sum())
+    figures.append(f"lesson 6: 3 x 3 rays a pixel change {differ} pixels, all on the edges")
     return figures

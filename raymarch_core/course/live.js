@@ -87,6 +87,8 @@ void main() {  // the canvas is the target's size: one texel a pixel, rows from 
       this.height = data.height;
       this.setting = Object.assign({}, data.setting);
       this.knobs = Object.assign({}, data.knobs);
+      this.aa = true;  // render.samples: the scene's own anti-aliasing, switched by its button
+      this.dragging = false;
       this.reset();
       this.canvas = figure.querySelector("canvas");
       this.status = figure.querySelector(".status");
@@ -179,8 +181,42 @@ void main() {  // the canvas is the target's size: one texel a pixel, rows from 
       }
       gl.bindFramebuffer(gl.FRAMEBUFFER, this.fbo);
       gl.viewport(0, 0, this.width, this.height);
-      gl.drawArrays(gl.TRIANGLES, 0, 3);
+      if (this.antialiased()) this.antialias(program);
+      else gl.drawArrays(gl.TRIANGLES, 0, 3);
       gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    }
+
+    antialiased() {  // render.samples > 1, switched on, and not while the view is dragged
+      return this.data.offsets.length > 1 && this.aa && !this.dragging;
+    }
+
+    antialias(program) {  // engines/gl.antialias: one pass per camera.sub_pixels offset (u_jitter), the
+      const gl = this.gl;  // colours averaged in linear light; A, Z and steps those of the centre pass
+      const jitter = gl.getUniformLocation(program, "u_jitter");
+      const size = this.width * this.height * 4;
+      const total = new Float64Array(size);
+      const pass = new Float32Array(size);
+      for (const [du, dv] of this.data.offsets) {
+        if (du === 0 && dv === 0) continue;  // the centre pass, drawn last
+        gl.uniform2f(jitter, du, dv);
+        gl.drawArrays(gl.TRIANGLES, 0, 3);
+        gl.readBuffer(gl.COLOR_ATTACHMENT0);
+        gl.readPixels(0, 0, this.width, this.height, gl.RGBA, gl.FLOAT, pass);
+        for (let k = 0; k < size; k++) total[k] += pass[k];
+      }
+      gl.uniform2f(jitter, 0, 0);
+      gl.drawArrays(gl.TRIANGLES, 0, 3);  // last, so that aux (Z, steps) is the centre ray's
+      gl.readBuffer(gl.COLOR_ATTACHMENT0);
+      gl.readPixels(0, 0, this.width, this.height, gl.RGBA, gl.FLOAT, pass);
+      const centre = Float32Array.from(pass);
+      const withCentre = this.data.offsets.some(([du, dv]) => du === 0 && dv === 0);
+      const n = this.data.offsets.length;
+      for (let k = 0; k < size; k++) {
+        if (k % 4 === 3) continue;  // A: the centre ray's
+        centre[k] = (total[k] + (withCentre ? pass[k] : 0)) / n;
+      }
+      gl.bindTexture(gl.TEXTURE_2D, this.textures[0]);
+      gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, this.width, this.height, gl.RGBA, gl.FLOAT, centre);
     }
 
     knobUniforms() {
@@ -213,6 +249,7 @@ void main() {  // the canvas is the target's size: one texel a pixel, rows from 
       this.status.textContent = `${s.shading}, max_steps ${s.max_steps}` + (this.data.options.shadows.length > 1
         ? `, shadows ${s.shadows}` : "") + (this.data.options.mirrors ? `, max_bounces ${s.max_bounces}` : "")
         + (s.relaxed ? `, relaxation ${this.knobs.relaxation}` : "")
+        + (this.antialiased() ? `, ${this.data.samples} x ${this.data.samples} rays a pixel` : "")
         + ` - ${(performance.now() - started).toFixed(0)} ms`;
     }
 
@@ -228,6 +265,7 @@ void main() {  // the canvas is the target's size: one texel a pixel, rows from 
       let last = null;
       canvas.addEventListener("pointerdown", (e) => {
         last = [e.clientX, e.clientY];
+        this.dragging = true;  // one ray a pixel while the view moves
         if (canvas.setPointerCapture && e.pointerId !== undefined) {
           try { canvas.setPointerCapture(e.pointerId); } catch (err) { /* a synthetic pointer */ }
         }
@@ -239,7 +277,13 @@ void main() {  // the canvas is the target's size: one texel a pixel, rows from 
         this.view(this.orbit.position);
         this.draw();
       });
-      const stop = () => { last = null; };
+      const stop = () => {
+        last = null;
+        if (this.dragging) {
+          this.dragging = false;
+          if (this.antialiased()) this.draw();
+        }
+      };
       canvas.addEventListener("pointerup", stop);
       canvas.addEventListener("pointercancel", stop);
       canvas.addEventListener("wheel", (e) => {
@@ -259,6 +303,14 @@ void main() {  // the canvas is the target's size: one texel a pixel, rows from 
         this.mark();
         this.draw();
       }));
+      const aa = figure.querySelector("button.antialias");
+      if (aa) {
+        aa.addEventListener("click", () => {
+          this.aa = !this.aa;
+          this.mark();
+          this.draw();
+        });
+      }
       figure.querySelector("button.reset").addEventListener("click", () => {
         this.reset();
         this.draw();
@@ -283,6 +335,7 @@ void main() {  // the canvas is the target's size: one texel a pixel, rows from 
     mark() {
       this.figure.querySelectorAll("button[data-shading]").forEach((b) =>
         b.classList.toggle("on", b.dataset.shading === this.setting.shading));
+      this.figure.querySelectorAll("button.antialias").forEach((b) => b.classList.toggle("on", this.aa));
       this.figure.querySelectorAll("button[data-shadows]").forEach((b) =>
         b.classList.toggle("on", b.dataset.shadows === this.setting.shadows));
     }
@@ -291,6 +344,7 @@ void main() {  // the canvas is the target's size: one texel a pixel, rows from 
       this.reset();
       this.setting = Object.assign({}, this.data.setting);
       this.knobs = Object.assign({}, this.data.knobs);
+      this.aa = true;
       this.mark();
       this.draw();
       return this.pixels();

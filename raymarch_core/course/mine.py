@@ -8,13 +8,14 @@ own, and the assembly says which was which.  The image loop, the scene loader an
 materials are always the project's; so is any node no exercise covers (the seed's
 implicit torus, smooth intersection and difference).
 
-With every function of the five lessons written, the learner's marcher renders every
+With every function of the six lessons written, the learner's marcher renders every
 lesson scene as the reference does (tests/test_mymarcher.py checks it).
 """
 
 from __future__ import annotations
 
 import ast
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,8 +34,12 @@ from .guard import number, vector
 
 # --- which functions a scene needs -----------------------------------------------------
 
-LEAVES = {"sphere": "sdf_sphere", "box": "sdf_box", "plane": "sdf_plane", "torus": "sdf_torus"}
+LEAVES = {"sphere": "sdf_sphere", "box": "sdf_box", "plane": "sdf_plane", "torus": "sdf_torus",
+          "capsule": "sdf_capsule"}
 SHARP = {"union": "union", "intersection": "intersection", "difference": "difference"}
+UNARY = {"round": "op_round", "onion": "op_onion", "repeat": "repeat_point", "twist": "twist_bound"}
+"""Lesson 6's operators: the learner writes the distance (round, onion), the point (repeat)
+or the bound (twist); the rest of the node is the project's."""
 
 
 def needed(scene: Scene) -> list[str]:
@@ -58,6 +63,10 @@ def needed(scene: Scene) -> list[str]:
             names.append(f"{r.shadows}_shadow")
     if r.shading == "lit" and r.max_bounces > 0 and any(m.reflectivity > 0.0 for m in scene.materials):
         names += ["reflect", "follow_mirrors"]
+    if r.shading == "lit" and r.ambient_occlusion is not None:
+        names.append("ambient_occlusion")
+    if r.samples > 1:
+        names.append("sub_pixels")
     from .exercises import EXERCISES
 
     order = [ex.name for exercises in EXERCISES.values() for ex in exercises]
@@ -70,6 +79,8 @@ def _node_function(node: Node) -> str:
         return "the implicit torus"
     if kind in LEAVES:
         return LEAVES[kind]
+    if kind in UNARY:
+        return UNARY[kind]
     if kind in SHARP:
         smooth = getattr(node, "smooth", 0.0) > 0.0
         if not smooth:
@@ -90,7 +101,7 @@ class Assembly:
     """What it needs that the file does not define: the project's own."""
 
 
-def assemble(module: ModuleType, scene: Scene, upto: int = 5, leave_out: frozenset[str] = frozenset()) -> Assembly:
+def assemble(module: ModuleType, scene: Scene, upto: int = 6, leave_out: frozenset[str] = frozenset()) -> Assembly:
     """The renderer's parts with the learner's functions wherever the file defines them,
     from lessons 1 to ``upto``; a stub not written yet counts as not defined, and so does
     each function in ``leave_out`` (those that crashed when graded)."""
@@ -110,7 +121,7 @@ def assemble(module: ModuleType, scene: Scene, upto: int = 5, leave_out: frozens
         parts["view"] = lambda s: LearnerView(s, mine("camera_frame"), mine("pixel_ray"))
     if mine("march"):
         parts["march"] = learner_march(mine("march"))
-    if any(mine(n) for n in (*LEAVES.values(), *SHARP.values(), "smooth_union", "transformed")):
+    if any(mine(n) for n in (*LEAVES.values(), *SHARP.values(), *UNARY.values(), "smooth_union", "transformed")):
         parts["sdf"] = learner_sdf(scene_root(scene), mine)
     if mine("estimate_normal"):
         normal = mine("estimate_normal")
@@ -135,6 +146,11 @@ def assemble(module: ModuleType, scene: Scene, upto: int = 5, leave_out: frozens
     if mine("reflect"):
         mirror = mine("reflect")
         parts["reflect"] = lambda d, n: vector(mirror(d, n), "reflect")
+    if mine("ambient_occlusion"):
+        occlusion = mine("ambient_occlusion")
+        parts["ambient_occlusion"] = lambda sdf, *args: number(occlusion(point_sdf(sdf), *args), "ambient_occlusion")
+    if mine("sub_pixels"):
+        parts["sub_pixels"] = learner_offsets(mine("sub_pixels"))
     if mine("follow_mirrors"):
         bounces = mine("follow_mirrors")
         parts["follow_mirrors"] = lambda *args: vector(bounces(*args), "follow_mirrors")
@@ -185,6 +201,25 @@ class LearnerView:
     def ray(self, i: int, j: int):
         d = self.pixel_ray(i, j, self.width, self.height, self.fov, *self.frame)
         return self.origin, vector(d, "pixel_ray")
+
+    def ray_at(self, u: float, v: float):
+        """The ray through the image point (u, v), as camera.View's: the learner's pixel_ray
+        aims at (i + 0.5, j + 0.5), so it is given i = u - 0.5, j = v - 0.5."""
+        return self.ray(u - 0.5, v - 0.5)
+
+
+def learner_offsets(fn: Callable) -> Callable[[int], list[tuple[float, float]]]:
+    """The learner's sub_pixels(n), each offset checked to be a pair of numbers."""
+
+    def offsets(n: int) -> list[tuple[float, float]]:
+        made = fn(n)
+        if not isinstance(made, list | tuple) or not made:
+            from .guard import WrongReturn, describe
+
+            raise WrongReturn(f"sub_pixels returned {describe(made)}; expected a list of (du, dv) pairs")
+        return [vector(pair, f"sub_pixels' item {k + 1}", 2) for k, pair in enumerate(made)]
+
+    return offsets
 
 
 def learner_march(fn: Callable) -> Callable:
@@ -242,6 +277,22 @@ def _learner_node(node: Node, children: tuple[SDF, ...], mine) -> SDF:
         split, r1, r2 = _splitters[node.axis], node.major_radius, node.minor_radius
         c = split(*node.center)
         return lambda x, y, z: _float(fn(split(x, y, z), c, r1, r2), name)
+    if kind == "capsule":
+        a, b, r = node.a, node.b, node.radius
+        return lambda x, y, z: _float(fn((x, y, z), a, b, r), name)
+    if kind in ("round", "onion"):
+        child, size = children[0], node.radius if kind == "round" else node.thickness
+        return lambda x, y, z: _float(fn(child(x, y, z), size), name)
+    if kind == "repeat":  # the point's own cell only: right for a child centred in its cell
+        child, period, limit = children[0], node.period, node.limit
+
+        def repeated(x, y, z):
+            return child(*vector(fn((x, y, z), period, limit), name))
+
+        return repeated
+    if kind == "twist":
+        k = math.radians(node.rate)
+        return node.distance(children, stretch=lambda rho: _float(fn(k, rho), name))
     if name == "smooth_union":
         k = node.smooth
 

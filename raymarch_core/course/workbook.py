@@ -188,6 +188,7 @@ SHADING_BUTTONS = ("mask", "depth", "steps", "normals", "flat", "lit")
 
 def live_data(scene_path: Path, width: int, height: int) -> dict:
     """What live.js needs for one scene: its live shader, options, setting and uniforms."""
+    from ..camera import sub_pixels
     from ..engines.gl import uniform_values
     from ..engines.glsl.live import SETTINGS_MARK, VERTEX_SHADER_ES, Options, Setting, live_source
     from ..scene import load_scene
@@ -202,7 +203,7 @@ def live_data(scene_path: Path, width: int, height: int) -> dict:
         "setting": vars(Setting.of(scene)) | {"shadows": r.shadows if len(options.shadows) > 1 else "none"},
         "knobs": {"epsilon": r.epsilon, "normal_epsilon": r.normal_epsilon, "soft_shadow_k": r.soft_shadow_k,
                   "relaxation": r.relaxation if r.relaxation != 1.0 else 1.5},
-        "uniforms": uniforms,
+        "uniforms": uniforms, "samples": r.samples, "offsets": sub_pixels(r.samples) if r.samples > 1 else [],
         "camera": {"position": list(scene.camera.position), "target": list(scene.camera.target),
                    "up": list(scene.camera.up)},
     }
@@ -232,6 +233,8 @@ def live_figure(data: dict, stills: str, lesson: int) -> str:
         sliders.append(_slider("max_bounces", "max_bounces", 0, 8, 1, setting["max_bounces"]))
     sliders.append(_slider("relaxation", "relaxation", 1.0, 1.9, 0.1, 1.0 if not setting["relaxed"]
                            else knobs["relaxation"]))
+    n = data["samples"]
+    antialias = f'<button class="antialias">{n} x {n} rays a pixel</button>' if n > 1 else ""
     legend = LEGENDS.get(setting["shading"])
     legend_html = (f'<p class="legend">{legend[0]}: {legend[2]} <span class="bar" style="background:{legend[1]}">'
                    f"</span> {legend[3]}</p>") if legend else ""
@@ -245,7 +248,7 @@ drag to orbit, wheel to zoom</figcaption></div>
 <div><img src="images/{name}/reference.png" alt="{name}: the reference render at the scene's own view">
 <figcaption>the reference (float64 Python) at the scene's own view</figcaption></div>
 </div>
-<div class="controls">{shading}{shadows}<button class="reset">reset view</button></div>
+<div class="controls">{shading}{shadows}{antialias}<button class="reset">reset view</button></div>
 <div class="controls">{''.join(sliders)}</div>
 <p class="status">the live canvas needs JavaScript and WebGL2; without them the still pictures below remain</p>
 <pre class="log"></pre>
@@ -290,6 +293,8 @@ LEARN = {
     3: "estimate the normal, light the surface (Lambert, Blinn-Phong) and march shadow rays",
     4: "follow a ray into mirrors, bounce after bounce",
     5: "combine solids with min, max and smooth min: union, intersection, difference",
+    6: "go beyond the seed: a capsule, round, onion, repetition, a twist and its bound, ambient occlusion "
+       "and anti-aliasing",
 }
 
 
@@ -344,7 +349,7 @@ def build(out: Path, size: str = "320x240", pictures: Callable[[Path, Path], Non
 def index_page() -> str:
     items = []
     for lesson in LESSONS:
-        first = lesson.scenes[-1].stem if lesson.number == 5 else lesson.scenes[0].stem
+        first = {5: lesson.scenes[-1].stem, 6: "workshop"}.get(lesson.number, lesson.scenes[0].stem)
         items.append(f'<li><a href="{lesson.folder}/index.html">'
                      f'<img src="{lesson.folder}/images/{first}/reference.png" alt="lesson {lesson.number}: {first}">'
                      f'</a><div><a href="{lesson.folder}/index.html">'

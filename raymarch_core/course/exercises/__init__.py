@@ -1,4 +1,4 @@
-"""The exercises of the five lessons, in the lessons' order: each module is one lesson's
+"""The exercises of the six lessons, in the lessons' order: each module is one lesson's
 functions, their named cases and the beginner's mistakes the grader recognises.
 
 ``EXERCISES[n]`` is lesson n's list, in the order the lesson teaches them.
@@ -7,7 +7,7 @@ functions, their named cases and the beginner's mistakes the grader recognises.
 from __future__ import annotations
 
 from ..grading import Exercise
-from . import lesson1, lesson2, lesson3, lesson4, lesson5
+from . import lesson1, lesson2, lesson3, lesson4, lesson5, lesson6
 
 EXERCISES: dict[int, list[Exercise]] = {
     1: lesson1.EXERCISES,
@@ -15,6 +15,7 @@ EXERCISES: dict[int, list[Exercise]] = {
     3: lesson3.EXERCISES,
     4: lesson4.EXERCISES,
     5: lesson5.EXERCISES,
+    6: lesson6.EXERCISES,
 }
 
 
