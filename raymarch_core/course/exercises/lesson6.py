@@ -215,9 +215,9 @@ REPEAT = Exercise(
         Mistake("clamped to [0, limit]", _repeat(low=lambda limit: 0),
                 "the copies run from -limit to +limit, on both sides of the origin: clamp k to [-limit, limit]."),
         Mistake("moved by k, not k period", _repeat(times_period=False),
-                "move the point by k whole periods, k × period, not by the cell number k itself."),
+                "move the point by k whole periods, k * period, not by the cell number k itself."),
     ),
-    idea="each copy sits at a multiple k × period; a point belongs to the copy nearest to it, so find that k "
+    idea="each copy sits at a multiple k * period; a point belongs to the copy nearest to it, so find that k "
          "per axis and move the point by k periods, so that the child is evaluated in its own cell.",
     show=lambda a: f"p = {fmt(a[0])}, period = {fmt(a[1])}, limit = {fmt(a[2]) if a[2] is not None else 'None'}",
 )
@@ -330,7 +330,7 @@ AO = Exercise(
                 "the first sample's weight is 1/2, then 1/4, ...: starting at 1 makes the occlusion twice as "
                 "strong."),
         Mistake("samples from i = 0", _ao(first=0),
-                "the samples start one step out, h = step, and the last is at samples × step: a sample at h = 0 "
+                "the samples start one step out, h = step, and the last is at samples * step: a sample at h = 0 "
                 "is on the surface itself and tells nothing."),
         Mistake("not clamped", _ao(clamp=False),
                 "clamp AO to [0, 1]: near a crease the sum can pass 1 / strength, and the ambient light must not "
