@@ -17,12 +17,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from reference_speed import machine  # noqa: E402
+from reference_speed import machine, scenes_of  # noqa: E402
 
 from raymarch_core.checks.compare import compare_frames  # noqa: E402
 from raymarch_core.checks.stress import ENGINES  # noqa: E402
 from raymarch_core.checks.study import DEFAULT_KNOBS, markdown, plot, relaxation_summary, sweep, write_csv  # noqa: E402
-from raymarch_core.cli import lesson_scenes, parse_size  # noqa: E402
+from raymarch_core.cli import parse_size  # noqa: E402
 from raymarch_core.engines import gl  # noqa: E402
 from raymarch_core.render import render  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
@@ -38,7 +38,7 @@ def relaxation_table(size: tuple[int, int]) -> list[str]:
     lines = ["| scene | " + " | ".join(f"omega {w}" for w in OMEGAS) + " | best with the same image |",
              "|---|" + "---:|" * (len(OMEGAS) + 1)]
     saved = []
-    for path in lesson_scenes():
+    for path in scenes_of("1-5"):
         scene = load_scene(path).with_render(width=size[0], height=size[1])
         plain = render(scene)
         base = statistics.mean(plain.channel("steps"))
@@ -142,7 +142,7 @@ def enhanced_table(size: tuple[int, int]) -> list[str]:
     lines = ["| scene | plain: steps / evaluations | relaxed 1.6 | enhanced | image (parity rule against plain) |",
              "|---|---:|---:|---:|---|"]
     totals = {"plain": [], "relaxed": [], "enhanced": []}
-    for path in lesson_scenes():
+    for path in scenes_of("1-5"):
         scene = load_scene(path).with_render(width=size[0], height=size[1])
         settings = {"plain": scene, "relaxed": scene.with_render(relaxation=1.6),
                     "enhanced": scene.with_render(enhanced_step=True)}

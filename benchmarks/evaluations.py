@@ -3,7 +3,7 @@ engines (raymarch_core/checks/cost.py): the figure a faster march is judged by. 
 scene is counted as it is, and in the same run without the escapes of shadow and bounce
 rays (escape.py), and without those or culling (cull.py).
 
-    python benchmarks/evaluations.py [--size WxH] [--markdown FILE]
+    python benchmarks/evaluations.py [--size WxH] [--lessons 1-5|6|all] [--markdown FILE]
 """
 
 from __future__ import annotations
@@ -16,11 +16,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from reference_speed import machine  # noqa: E402
+from reference_speed import add_lessons_option, machine, scenes_of  # noqa: E402
 
 from raymarch_core import escape  # noqa: E402
 from raymarch_core.checks.cost import gl_costs, reference_costs, summary  # noqa: E402
-from raymarch_core.cli import lesson_scenes, parse_size  # noqa: E402
+from raymarch_core.cli import parse_size  # noqa: E402
 from raymarch_core.compile import scene_root  # noqa: E402
 from raymarch_core.csg import Union  # noqa: E402
 from raymarch_core.engines.gl import forget_programs, time_gl  # noqa: E402
@@ -31,6 +31,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", default="160x120")
     parser.add_argument("--markdown")
+    add_lessons_option(parser)
     args = parser.parse_args()
     width, height = parse_size(args.size)
     lines = [f"Machine: {machine()}; {args.size}; mean evaluations per pixel (95th percentile of the total).", "",
@@ -38,7 +39,7 @@ def main() -> None:
              "without escapes | without culling or escapes | change |",
              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     totals, befores = [], []
-    for path in lesson_scenes():
+    for path in scenes_of(args.lessons):
         scene = load_scene(path).with_render(width=width, height=height)
         ours = summary(reference_costs(scene))
         theirs = summary(gl_costs(scene))
@@ -61,7 +62,7 @@ def main() -> None:
     lines += ["", "The gl engine's frame at 640x480 (Mesa llvmpipe, best of 5, read-back included) on the scenes "
               "that cull or escape, measured side by side:", "",
               "| scene | now | without escapes | without culling or escapes | change |", "|---|---:|---:|---:|---:|"]
-    for path in lesson_scenes():
+    for path in scenes_of(args.lessons):
         scene = load_scene(path).with_render(width=640, height=480)
         root = scene_root(scene)
         if getattr(root, "cull_plan", lambda: None)() is None and escape.plan(scene) is None:

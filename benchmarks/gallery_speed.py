@@ -1,5 +1,5 @@
-"""The scenes beyond the seed (scenes/gallery: the new shapes, operators, repeat with ambient
-occlusion, anti-aliasing) beside a lesson scene, measured side by side in one run: the
+"""The scenes beyond the seed (lesson 6's, and scenes/gallery: the new shapes, operators, repeat
+with ambient occlusion, anti-aliasing) beside a lesson scene, measured side by side in one run: the
 reference's pixels per second (one process and all cores) and the gl engine's frame time at
 640x480 (Mesa llvmpipe here, or the machine's GPU).
 
@@ -16,7 +16,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from reference_speed import best_time, machine  # noqa: E402
+from reference_speed import best_time, machine, scenes_of  # noqa: E402
 
 from raymarch_core.cli import lesson_scenes, parse_size  # noqa: E402
 from raymarch_core.engines import gl  # noqa: E402
@@ -32,7 +32,8 @@ def main() -> None:
     args = parser.parse_args()
     width, height = parse_size(args.size)
     cores = os.cpu_count() or 1
-    paths = [next(p for p in lesson_scenes() if p.stem == "soft_shadows"), *sorted((SCENES / "gallery").glob("*.toml"))]
+    paths = [next(p for p in lesson_scenes() if p.stem == "soft_shadows"), *scenes_of("6"),
+             *sorted((SCENES / "gallery").glob("*.toml"))]
     lines = [f"Machine: {machine()}; GL: {gl.renderer_name()}.", "",
              f"| scene | samples | reference px/s, 1 process ({args.size}) | px/s, {cores} processes | "
              "gl frame at 640x480 |", "|---|---:|---:|---:|---:|"]

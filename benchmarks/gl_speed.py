@@ -22,10 +22,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from general_shaders import Branching, Eager  # noqa: E402
-from reference_speed import machine  # noqa: E402
+from reference_speed import machine, scenes_of  # noqa: E402
 
 from raymarch_core.engines import gl  # noqa: E402
-from raymarch_core.paths import lesson_scenes  # noqa: E402
 from raymarch_core.render import render  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
 
@@ -45,7 +44,7 @@ def main() -> None:
     emit("| scene | size | reference px/s (1 process) | gl px/s (with read-back) | ratio | "
          "gl px/s (drawing 1920x1080) | ratio |")
     emit("|---|---|---:|---:|---:|---:|---:|")
-    for path in lesson_scenes():
+    for path in scenes_of("1-5"):
         scene = load_scene(path)
         pixels = scene.render.width * scene.render.height
         start = time.perf_counter()
@@ -62,7 +61,7 @@ def main() -> None:
     emit()
     emit("| scene | " + " | ".join(f"frame at {w}x{h}" for w, h in sizes) + " | fps at 640x480 |")
     emit("|---|" + "---:|" * (len(sizes) + 1))
-    for path in lesson_scenes():
+    for path in scenes_of("1-5"):
         scene = load_scene(path)
         times = [gl.frame_time(scene.with_render(width=w, height=h), repeats=repeats) for w, h in sizes]
         emit(f"| {path.parent.name}/{path.stem} | " + " | ".join(f"{1000 * t:.1f} ms" for t in times)
@@ -71,7 +70,7 @@ def main() -> None:
     emit()
     emit("| scene (640x480) | specialised | every feature, branching | ratio | every feature, eager | ratio |")
     emit("|---|---:|---:|---:|---:|---:|")
-    for path in lesson_scenes():
+    for path in scenes_of("1-5"):
         scene = load_scene(path).with_render(width=640, height=480)
         special = gl.frame_time(scene, repeats=repeats)
         branching = gl.frame_time(scene, repeats=repeats, generator=Branching)

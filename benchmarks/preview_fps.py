@@ -1,7 +1,7 @@
 """Frame time of `raymarch preview` in a real window at 640x480, on each lesson scene:
 the full still frame and a drag frame, side by side, and the CPU an idle window uses.
 
-    python benchmarks/preview_fps.py [--markdown FILE] [--frames N] [--baseline DIR]
+    python benchmarks/preview_fps.py [--markdown FILE] [--frames N] [--baseline DIR] [--lessons 1-5|6|all]
 
 Starts Xvfb (Mesa llvmpipe renders the window's GL), runs the preview with
 ``--benchmark N`` (full frames) and ``--benchmark-drag N`` (every frame a drag step, at
@@ -25,9 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from reference_speed import machine  # noqa: E402
-
-from raymarch_core.cli import lesson_scenes  # noqa: E402
+from reference_speed import add_lessons_option, machine, scenes_of  # noqa: E402
 
 
 def main() -> None:
@@ -35,6 +33,7 @@ def main() -> None:
     parser.add_argument("--markdown")
     parser.add_argument("--frames", type=int, default=30)
     parser.add_argument("--baseline", help="another checkout whose still frames to measure beside these")
+    add_lessons_option(parser)
     args = parser.parse_args()
     number = next(n for n in range(120, 200) if not Path(f"/tmp/.X{n}-lock").exists())
     server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
@@ -55,7 +54,7 @@ def main() -> None:
         return float(found.group(2)), found.group(3)
 
     try:
-        for path in lesson_scenes():
+        for path in scenes_of(args.lessons):
             still, _ = frame(path, "--benchmark")
             drag, size = frame(path, "--benchmark-drag")
             lines.append(f"| {path.parent.name}/{path.stem} | {still:.1f} ms | {1000 / still:.0f} | {drag:.1f} ms | "

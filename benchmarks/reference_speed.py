@@ -1,6 +1,6 @@
 """Pixels per second of the reference marcher on each lesson scene, one process and all cores.
 
-    python benchmarks/reference_speed.py [--repeats N] [--size WxH] [--markdown FILE]
+    python benchmarks/reference_speed.py [--repeats N] [--size WxH] [--lessons 1-5|6|all] [--markdown FILE]
 
 Each scene is rendered at its own size (or --size), first in one process, then
 with every core, side by side, the best of --repeats runs each.  The figures go to
@@ -33,6 +33,21 @@ def best_time(scene, workers: int, repeats: int) -> float:
     return min(times)
 
 
+def add_lessons_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--lessons", default="1-5",
+                        help="whose scenes: 1-5 (the seed's lessons, default: docs/PERFORMANCE.md's goals are "
+                             "theirs), 6 (lesson 6, beyond the seed, which has its own figures), or all")
+
+
+def scenes_of(lessons: str) -> list[Path]:
+    """The lesson scenes of --lessons: "all", one lesson "6", or a range "1-5"."""
+    if lessons == "all":
+        return lesson_scenes()
+    first, _, last = lessons.partition("-")
+    wanted = {f"lesson{n}" for n in range(int(first), int(last or first) + 1)}
+    return [path for path in lesson_scenes() if path.parent.name in wanted]
+
+
 def machine() -> str:
     cpu = platform.processor() or platform.machine()
     try:
@@ -50,12 +65,13 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--size", help="render every scene at WxH instead of its own size")
     parser.add_argument("--markdown", help="also write the table to this Markdown file")
+    add_lessons_option(parser)
     args = parser.parse_args()
     cores = os.cpu_count() or 1
     rows = []
     print(f"machine: {machine()}")
     print(f"{'scene':<34} {'size':>9} {'1 proc px/s':>12} {f'{cores} procs px/s':>13} {'speed-up':>9} {'time':>7}")
-    for path in lesson_scenes():
+    for path in scenes_of(args.lessons):
         scene = load_scene(path)
         if args.size:
             w, h = parse_size(args.size)
@@ -72,6 +88,7 @@ def main() -> None:
                  f"| scene | size | px/s, 1 process | px/s, {cores} processes | speed-up | time, {cores} processes |",
                  "|---|---|---:|---:|---:|---:|"]
         lines += [f"| {r[0]} | {r[1]} | {r[2]:,.0f} | {r[3]:,.0f} | {r[4]:.2f}x | {r[5]:.2f} s |" for r in rows]
+        lines.append(f"| all {len(rows)} | | | | | {sum(r[5] for r in rows):.2f} s |")
         Path(args.markdown).write_text("\n".join(lines) + "\n")
 
 

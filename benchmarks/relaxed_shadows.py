@@ -15,10 +15,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
-from reference_speed import machine  # noqa: E402
+from reference_speed import machine, scenes_of  # noqa: E402
 
 from raymarch_core.checks import cost  # noqa: E402
-from raymarch_core.cli import lesson_scenes, parse_size  # noqa: E402
+from raymarch_core.cli import parse_size  # noqa: E402
 from raymarch_core.image import frame_array  # noqa: E402
 from raymarch_core.render import Parts, render  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
@@ -38,7 +38,7 @@ def main() -> None:
     lines = [f"Machine: {machine()}; {args.size}; relaxation = {args.relaxation}.", "",
              "| scene | shadow evaluations per pixel, plain rays | relaxed rays | change | "
              "largest colour change | pixels over 1/255 |", "|---|---:|---:|---:|---:|---:|"]
-    for path in lesson_scenes():
+    for path in scenes_of("1-5"):
         scene = load_scene(path).with_render(width=width, height=height, relaxation=args.relaxation)
         if not scene.lights or scene.render.shadows == "none":
             continue

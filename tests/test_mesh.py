@@ -22,7 +22,8 @@ ADDON = ROOT / "blender_addon"
 def csg_scenes():
     """The lesson and stress scenes with CSG.  (The gallery's twisted, bent and hollow shapes are
     level-set meshes of hundreds of thousands of triangles, whose ray casts take minutes here:
-    tests/test_gallery.py builds them, and the registry walk checks their vertices.)"""
+    tests/test_gallery.py builds them, and the registry walk checks their vertices; lesson 6's
+    are checked here, smaller.)"""
     return [p for p in sorted(SCENES.rglob("*.toml"))
             if p.parent.name != "gallery" and any(isinstance(n, Operator) for n in load_scene(p).nodes())]
 
@@ -33,8 +34,16 @@ def test_mesh_silhouette_matches_the_marched_hit_mask(path):
     from raymarch_core.checks.meshcheck import compare_mesh, mesh_depth
     from raymarch_core.engines.mesh import build_scene
 
-    scene = load_scene(path).with_render(width=160, height=120)
-    result, _ = compare_mesh(render(scene), mesh_depth(scene, build_scene(scene, manifold3d)),
+    from raymarch_core.engines.mesh import DEFAULT_TOLERANCE
+    from raymarch_core.operators import Onion, Round, Turn
+
+    scene = load_scene(path)
+    # lesson 6's twist, round and onion are level-set meshes of about 10^5 triangles, and a ray
+    # cast is linear in them: fewer rays, a coarser mesh (the depth bound below still holds)
+    level_sets = any(isinstance(n, Turn | Round | Onion) for n in scene.nodes())
+    (width, height), tolerance = ((32, 24), 1e-3) if level_sets else ((160, 120), DEFAULT_TOLERANCE)
+    scene = scene.with_render(width=width, height=height)
+    result, _ = compare_mesh(render(scene), mesh_depth(scene, build_scene(scene, manifold3d, tolerance)),
                              scene.render.max_steps)
     assert result.iou_resolved >= 0.99, result.report()
     scale = math.dist(scene.camera.position, scene.camera.target)

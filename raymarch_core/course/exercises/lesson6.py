@@ -30,8 +30,8 @@ def sdf_capsule(p, a, b, radius):
 
 def _capsule(clamp=True, squared=True, from_a=True, radius=True):
     def f(p, a, b, r):
-        pa, ba = sub(p, a) if from_a else tuple(p), sub(b, a)
-        h = dot(pa, ba) / (dot(ba, ba) if squared else length(ba))
+        pa, ba = sub(p, a), sub(b, a)
+        h = dot(pa if from_a else p, ba) / (dot(ba, ba) if squared else length(ba))
         if clamp:
             h = min(max(h, 0.0), 1.0)
         return length(sub(pa, scale(ba, h))) - (r if radius else 0.0)
@@ -62,8 +62,8 @@ CAPSULE = Exercise(
                 "h is a fraction of the segment, 0 at a and 1 at b: dot(p - a, b - a) is |p - a| |b - a| cos, so "
                 "divide it by |b - a|² (dot(b - a, b - a)), not by |b - a|."),
         Mistake("projected p, not p - a", _capsule(from_a=False),
-                "project the point as seen from a, p - a, onto b - a; projecting p itself works only when a is "
-                "the origin."),
+                "project the point as seen from a, p - a, onto b - a, to find h; projecting p itself works only "
+                "when a is the origin."),
         Mistake("radius not subtracted", _capsule(radius=False),
                 "this is the distance to the segment itself, a line with no thickness: the capsule's surface is "
                 "r further out, so subtract the radius."),
@@ -96,6 +96,7 @@ ROUND = Exercise(
         Case("outside the child: r nearer to the rounded surface", (0.7, 0.2)),
         Case("on the child's surface: r inside the rounded one", (0.0, 0.15)),
         Case("inside the child", (-0.3, 0.1)),
+        Case("far away: the rounded surface is still r nearer", (2.5, 0.4)),
     ),
     points=lambda: _distances(62), points_name="random distances", tolerance=1e-12,
     mistakes=(
@@ -206,6 +207,10 @@ REPEAT = Exercise(
                 "floor puts the copy at its cell's corner: the copy k sits at k period, in the middle of its "
                 "cell, so take the nearest k, round(p / period) (x % period makes the same mistake). Your copies "
                 "are half a cell off."),
+        Mistake("x % period", _repeat(cell_of=math.floor, clamp=False),
+                "x % period puts the copy at its cell's corner, half a cell off, and knows no limit: take the "
+                "nearest cell number k = round(p / period), clamp it to [-limit, limit] when there is one, and "
+                "move the point by k periods."),
         Mistake("truncated toward zero", _repeat(cell_of=math.trunc),
                 "int() and math.fmod round toward zero, so the cells on the negative side are a whole cell wide "
                 "off: take the nearest k, math.floor(p / period + 0.5)."),
