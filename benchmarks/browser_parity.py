@@ -1,11 +1,11 @@
 """The live workbook against the reference in a real browser: docs/PARITY.md's browser rows.
 
-    python benchmarks/browser_parity.py [--size WxH] [--markdown FILE] [--screenshots DIR]
+    python benchmarks/browser_parity.py [--size WxH] [--lessons 1-5|6|all] [--markdown FILE] [--screenshots DIR]
 
 Builds the workbook, loads each lesson page in headless Chromium (WebGL2 on SwiftShader),
 reads back every canvas at the scene's own view, and compares it with the reference under
 the float32 rule of docs/PARITY.md, beside the gl engine (Mesa llvmpipe) on the same scene
-and size.  With --screenshots, also writes pictures of two pages (the README shows them).
+and size.  With --screenshots, also writes pictures of three pages (the README shows them).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from reference_speed import machine  # noqa: E402
+from reference_speed import add_lessons_option, lesson_numbers, machine  # noqa: E402
 
 from raymarch_core.checks.browser import Browser, read_canvas  # noqa: E402
 from raymarch_core.checks.compare import compare_frames  # noqa: E402
@@ -41,7 +41,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", default="320x240")
     parser.add_argument("--markdown", help="also write the table to this Markdown file")
-    parser.add_argument("--screenshots", help="write two pages' screenshots into this folder")
+    parser.add_argument("--screenshots", help="write three pages' screenshots into this folder")
+    add_lessons_option(parser)
     args = parser.parse_args()
     width, height = parse_size(args.size)
     out = Path(tempfile.mkdtemp(prefix="workbook-"))
@@ -59,7 +60,7 @@ def main() -> None:
                   "disagreeing in band / outside | max outside band | result |",
                   "|---|---|---|---|---:|---:|---:|---:|---|"]
         print(lines[0])
-        for lesson in LESSONS:
+        for lesson in (lesson for lesson in LESSONS if lesson.number in lesson_numbers(args.lessons)):
             browser.goto((out / lesson.folder / "index.html").as_uri())
             errors = browser.evaluate("raymarch.errors")
             if errors:
@@ -80,7 +81,8 @@ def main() -> None:
         if args.screenshots:
             folder = Path(args.screenshots)
             folder.mkdir(parents=True, exist_ok=True)
-            for lesson, scene in ((LESSONS[2], "soft_shadows"), (LESSONS[4], "smooth_blend")):
+            for lesson, scene in ((LESSONS[2], "soft_shadows"), (LESSONS[4], "smooth_blend"),
+                                  (LESSONS[5], "workshop")):
                 browser.goto((out / lesson.folder / "index.html").as_uri())
                 browser.evaluate(f"document.getElementById('live-{scene}').scrollIntoView()")
                 print(browser.screenshot(folder / f"workbook-{lesson.folder}.png", f"#live-{scene}"))

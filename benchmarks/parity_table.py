@@ -1,6 +1,6 @@
 """Reference against gl on every scene, in both precisions: the table of docs/PARITY.md.
 
-    python benchmarks/parity_table.py [--size WxH] [--markdown FILE]
+    python benchmarks/parity_table.py [--size WxH] [--only GLOB] [--markdown FILE]
 """
 
 from __future__ import annotations
@@ -25,13 +25,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", help="WxH instead of each scene's own size")
     parser.add_argument("--markdown", help="also write the table to this Markdown file")
+    parser.add_argument("--only", default="*/*.toml", help="the scenes under scenes/, as a glob (default: all)")
     args = parser.parse_args()
     lines = [f"Machine: {machine()}; GL: {gl.renderer_name()}.", "",
              "| scene | size | precision | max \\|diff\\| (R, G, B) | % over 1/255 | PSNR | hit/miss | "
              "max \\|dZ\\| | disagreeing in band / outside | max outside band | result |",
              "|---|---|---|---|---:|---:|---:|---:|---:|---:|---|"]
     print(lines[0])
-    for path in sorted((ROOT / "scenes").rglob("*.toml")):
+    for path in sorted((ROOT / "scenes").glob(args.only)):
         scene = load_scene(path)
         if args.size:
             w, h = parse_size(args.size)

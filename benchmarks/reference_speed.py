@@ -39,12 +39,17 @@ def add_lessons_option(parser: argparse.ArgumentParser) -> None:
                              "theirs), 6 (lesson 6, beyond the seed, which has its own figures), or all")
 
 
-def scenes_of(lessons: str) -> list[Path]:
-    """The lesson scenes of --lessons: "all", one lesson "6", or a range "1-5"."""
+def lesson_numbers(lessons: str) -> range:
+    """The lessons of --lessons: "all", one lesson "6", or a range "1-5"."""
     if lessons == "all":
-        return lesson_scenes()
+        return range(1, 100)
     first, _, last = lessons.partition("-")
-    wanted = {f"lesson{n}" for n in range(int(first), int(last or first) + 1)}
+    return range(int(first), int(last or first) + 1)
+
+
+def scenes_of(lessons: str) -> list[Path]:
+    """The lesson scenes of --lessons."""
+    wanted = {f"lesson{n}" for n in lesson_numbers(lessons)}
     return [path for path in lesson_scenes() if path.parent.name in wanted]
 
 

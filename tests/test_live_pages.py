@@ -121,6 +121,22 @@ def test_a_slider_changes_the_steps_image_as_the_reference_predicts(workbook, br
     assert "max_steps 6" in browser.evaluate(f"document.querySelector('#live-{name} .status').textContent")
 
 
+def test_anti_aliasing_draws_its_sub_pixel_passes_and_its_button_turns_them_off(workbook, browser):
+    lesson = LESSONS[5]
+    browser.goto((workbook / lesson.folder / "index.html").as_uri())
+    name = "antialias"
+    smooth = read_canvas(browser, name)  # 3 x 3 passes: the reference with render.samples = 3
+    comparison, _ = compare_frames(render(scene_of(lesson, name), workers=1), smooth, "single")
+    assert comparison.passed, comparison.report()
+    assert "3 x 3 rays a pixel" in browser.evaluate(f"document.querySelector('#live-{name} .status').textContent")
+    browser.evaluate(f"document.querySelector('#live-{name} button.antialias').click()")
+    plain = read_canvas(browser, name, as_shown=True)
+    comparison, _ = compare_frames(render(scene_of(lesson, name, samples=1), workers=1), plain, "single")
+    assert comparison.passed, comparison.report()
+    assert list(plain.data) != list(smooth.data)
+    assert "rays a pixel" not in browser.evaluate(f"document.querySelector('#live-{name} .status').textContent")
+
+
 def test_without_webgl2_the_page_says_so_and_keeps_its_stills(workbook):
     with Browser(flags=("--disable-webgl2",)) as plain:
         plain.goto((workbook / "01_marcher" / "index.html").as_uri())

@@ -46,4 +46,9 @@ def test_long_code_is_folded_and_pairs_align_line_by_line():
 def test_a_rebuild_with_nothing_changed_renders_nothing(workbook, capsys):
     assert main(["workbook", "-o", str(workbook), "--size", "64x48"]) == 0
     out = capsys.readouterr().out
-    assert "renders: 0 made, 22 reused" in out
+    from raymarch_core.course.diagrams import DIAGRAMS
+    from raymarch_core.course.lessons import LESSONS
+
+    folders = 1 + sum(len(d) for d in DIAGRAMS.values()) + sum(len(lesson.scenes) for lesson in LESSONS)
+    assert folders == 27  # "what goes wrong", 11 diagrams, 15 scenes
+    assert f"renders: 0 made, {folders} reused" in out
