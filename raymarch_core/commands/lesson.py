@@ -41,7 +41,7 @@ def run_lesson(args: argparse.Namespace) -> int:
     from ..engines.gl import context
 
     context()  # no EGL: one message, before any scene
-    print(f"Lesson {lesson.number}: {lesson.title} ({lesson.french}); read lessons/{lesson.folder}/README.md")
+    print(f"Lesson {lesson.number}: {lesson.heading}; read lessons/{lesson.folder}/README.md")
     failed = False
     for path in lesson.scenes:
         print()

@@ -21,7 +21,7 @@ def run_default(args: argparse.Namespace) -> int:
     total = 0.0
     overrides = parse_overrides([], args.size)
     for lesson in LESSONS:
-        print(f"\nLesson {lesson.number}: {lesson.title} ({lesson.french})")
+        print(f"\nLesson {lesson.number}: {lesson.heading}")
         print(f"  read lessons/{lesson.folder}/README.md; try: raymarch lesson {lesson.number} --check")
         print(f"  {'scene':<34} {'size':>9} {'time':>8} {'px/s':>9}")
         for path in lesson.scenes:

@@ -30,7 +30,13 @@ class Lesson:
     folder: str
     title: str
     french: str
+    """The seed's own title for it; "" for a lesson beyond the seed."""
     check_scene: str
+
+    @property
+    def heading(self) -> str:
+        """The title, with the seed's in brackets where it has one."""
+        return f"{self.title} ({self.french})" if self.french else self.title
 
     @property
     def path(self) -> Path:
@@ -49,7 +55,7 @@ LESSONS = [
     Lesson(4, "04_reflection", "Reflection", "Réflexion", "lesson4/mirrors"),
     Lesson(5, "05_csg", "Union, intersection, difference", "Union, intersection, différence",
            "lesson5/sphere_difference_cube"),
-    Lesson(6, "06_beyond_the_seed", "Beyond the seed", "Au-delà du cours", "lesson6/workshop"),
+    Lesson(6, "06_beyond_the_seed", "Beyond the seed", "", "lesson6/workshop"),
 ]
 
 

@@ -354,7 +354,8 @@ def index_page() -> str:
                      f'<img src="{lesson.folder}/images/{first}/reference.png" alt="lesson {lesson.number}: {first}">'
                      f'</a><div><a href="{lesson.folder}/index.html">'
                      f"<strong>Lesson {lesson.number}: {html.escape(lesson.title)}</strong></a> "
-                     f"(<em>{html.escape(lesson.french)}</em>)<br>You will {LEARN[lesson.number]}.</div></li>")
+                     + (f"(<em>{html.escape(lesson.french)}</em>)" if lesson.french else "")
+                     + f"<br>You will {LEARN[lesson.number]}.</div></li>")
     body = ("<h1>The ray-marching workbook</h1>\n<p>Sphere tracing signed distance functions, lesson by lesson. "
             "Every scene runs live in its page, in WebGL2, with the very shader the gl engine compiles, beside the "
             "pure-Python reference's picture; every picture and diagram is drawn by the code as it is.</p>\n"
