@@ -32,9 +32,7 @@ def csg_scenes():
 def test_mesh_silhouette_matches_the_marched_hit_mask(path):
     manifold3d = pytest.importorskip("manifold3d")
     from raymarch_core.checks.meshcheck import compare_mesh, mesh_depth
-    from raymarch_core.engines.mesh import build_scene
-
-    from raymarch_core.engines.mesh import DEFAULT_TOLERANCE
+    from raymarch_core.engines.mesh import DEFAULT_TOLERANCE, build_scene
     from raymarch_core.operators import Onion, Round, Turn
 
     scene = load_scene(path)

@@ -146,22 +146,10 @@ ONION = Exercise(
 # --- repeat_point -----------------------------------------------------------------------
 
 
-def repeat_point(p, period, limit=None):
-    """Repeat's point in its own cell (the project's Repeat also looks at the neighbour cells)."""
-    q = []
-    for k in range(3):
-        s = period[k]
-        if s == 0.0:
-            q.append(p[k])
-            continue
-        cell = math.floor(p[k] / s + 0.5)
-        if limit is not None:
-            cell = min(max(cell, -limit[k]), limit[k])
-        q.append(p[k] - s * cell)
-    return tuple(q)
-
-
 def _repeat(cell_of=lambda x: math.floor(x + 0.5), clamp=True, low=lambda limit: -limit, times_period=True):
+    """repeat_point, or with one thing changed: the cell number k = cell_of(p / period), clamped
+    to [low(limit), limit], the point moved by k periods (or by k)."""
+
     def f(p, period, limit=None):
         q = []
         for k in range(3):
@@ -176,6 +164,11 @@ def _repeat(cell_of=lambda x: math.floor(x + 0.5), clamp=True, low=lambda limit:
         return tuple(q)
 
     return f
+
+
+repeat_point = _repeat()
+"""Repeat's point in its own cell, p - period * round(p / period) per repeated axis (the
+project's Repeat also asks the neighbour cells, from the child's bounds)."""
 
 
 def _repeat_points(seed: int):
