@@ -69,8 +69,10 @@ def counted_distance(node: Node | None, counter: Counter) -> SDF:
 
 
 def reference_costs(scene: Scene, relaxed_shadows: bool = True) -> np.ndarray:
-    """(height, width, 4): the reference's evaluations per pixel and phase, in this process.
-    ``relaxed_shadows`` False: plain shadow rays even where relaxation is set (to compare)."""
+    """(height, width, 4): the reference's evaluations per pixel and phase, in this process,
+    for the ray through each pixel's centre (with ``render.samples`` N, a pixel's N x N rays
+    cost about N^2 times that).  ``relaxed_shadows`` False: plain shadow rays even where
+    relaxation is set (to compare)."""
     from .. import light, reflect
 
     counter = Counter()
