@@ -281,6 +281,9 @@ def test_default_job_renders_every_lesson_scene(tmp_path, capsys):
     table = capsys.readouterr().out
     for name in expected:
         assert name.removesuffix(".png") in table
+    seed = sum(1 for name in expected if not name.startswith("lesson6/"))
+    assert f"{len(expected)} scenes in " in table and f"the seed's lessons' {seed} in " in table
+    assert f"the lessons beyond it {len(expected) - seed} in " in table
 
 
 def test_console_script_help():

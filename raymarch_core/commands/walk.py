@@ -19,6 +19,7 @@ def run_default(args: argparse.Namespace) -> int:
         raise UsageError(f"no lesson scenes found under {SCENES}")
     print(f"The ray-marching workbook: {len(LESSONS)} lessons, rendered by the reference marcher into {out}/")
     total = 0.0
+    seed = {"scenes": 0, "seconds": 0.0}  # lessons 1 to 5, the seed's: their speed goals are theirs alone
     overrides = parse_overrides([], args.size)
     for lesson in LESSONS:
         print(f"\nLesson {lesson.number}: {lesson.heading}")
@@ -31,9 +32,14 @@ def run_default(args: argparse.Namespace) -> int:
             target.parent.mkdir(parents=True, exist_ok=True)
             write_frame(frame, target)
             total += seconds
+            if lesson.french:
+                seed["scenes"] += 1
+                seed["seconds"] += seconds
             name = f"{path.parent.name}/{path.stem}"
             rate = frame.width * frame.height / seconds
             print(f"  {name:<34} {frame.width:>4}x{frame.height:<4} {seconds:>7.2f}s {rate:>9,.0f}")
-    print(f"\n{len(lesson_scenes())} scenes in {total:.2f} s. Next: raymarch preview SCENE, raymarch lesson N, "
-          "raymarch workbook -o out/workbook")
+    beyond = len(lesson_scenes()) - seed["scenes"]
+    print(f"\n{len(lesson_scenes())} scenes in {total:.2f} s: the seed's lessons' {seed['scenes']} in "
+          f"{seed['seconds']:.2f} s, the lessons beyond it {beyond} in {total - seed['seconds']:.2f} s. Next: raymarch "
+          "preview SCENE, raymarch lesson N, raymarch workbook -o out/workbook")
     return 0
