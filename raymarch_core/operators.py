@@ -422,6 +422,13 @@ void sin_cos(real x, out real s, out real c) {  // operators.Turn: GLSL has no s
 in float and double, and the double path matches the reference to double precision."""
 
 
+def shear_stretch(a: float) -> float:
+    """The largest stretch of the shear [[1, a], [0, 1]], its larger singular value:
+    (|a| + sqrt(a^2 + 4)) / 2 (1 for a = 0; about |a| for large a).  Twist's L, a = k rho."""
+    a = abs(a)
+    return 0.5 * (a + sqrt(a * a + 4.0))
+
+
 def _assemble(axis: str):
     """(across, across, along) -> (x, y, z), the inverse of sdf.splitter(axis)."""
     if axis == "x":
@@ -447,8 +454,7 @@ class Twist(Turn):
                               {"type": "box", "center": [0.0, 0.0, 0.0], "half_size": [0.6, 0.25, 0.25]}]})
 
     def stretch(self, rho: float) -> float:
-        a = abs(radians(self.rate)) * rho
-        return 0.5 * (a + sqrt(a * a + 4.0))
+        return shear_stretch(radians(self.rate) * rho)
 
     def glsl_stretch(self, rho: str, lit) -> str:
         a = f"({lit.num(abs(radians(self.rate)))} * {rho})"

@@ -32,7 +32,7 @@ def run_default(args: argparse.Namespace) -> int:
             target.parent.mkdir(parents=True, exist_ok=True)
             write_frame(frame, target)
             total += seconds
-            if lesson.french:
+            if lesson.from_seed:
                 seed["scenes"] += 1
                 seed["seconds"] += seconds
             name = f"{path.parent.name}/{path.stem}"

@@ -302,12 +302,12 @@ def twist_stretch(path: Path) -> Path:
     """The twist's stretch L(rho) against the two bounds beginners use instead."""
     import numpy as np
 
-    from .exercises.lesson6 import twist_bound
+    from ..operators import shear_stretch
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 3.0), dpi=DPI)
     a = np.linspace(0.0, 4.0, 200)
-    ax.plot(a, [twist_bound(1.0, v) for v in a], linewidth=2, label="L = (a + sqrt(a² + 4)) / 2: the shear's stretch")
+    ax.plot(a, [shear_stretch(v) for v in a], linewidth=2, label="L = (a + sqrt(a² + 4)) / 2: the shear's stretch")
     ax.plot(a, np.hypot(1.0, a), linestyle="--", label="sqrt(1 + a²): too small, the march can overshoot")
     ax.plot(a, 1.0 + a, linestyle=":", label="1 + a: safe, but more steps")
     ax.set_xlabel("a = |k| rho: the turn rate times the radius from the axis", fontsize=8)

@@ -32,6 +32,13 @@ class Lesson:
     french: str
     """The seed's own title for it; "" for a lesson beyond the seed."""
     check_scene: str
+    cover: str = ""
+    """The scene whose picture stands for the lesson in the workbook's index; "": its first."""
+
+    @property
+    def from_seed(self) -> bool:
+        """One of the seed's lessons (their speed goals are theirs alone)."""
+        return bool(self.french)
 
     @property
     def heading(self) -> str:
@@ -54,8 +61,8 @@ LESSONS = [
            "lesson3/shadows"),
     Lesson(4, "04_reflection", "Reflection", "Réflexion", "lesson4/mirrors"),
     Lesson(5, "05_csg", "Union, intersection, difference", "Union, intersection, différence",
-           "lesson5/sphere_difference_cube"),
-    Lesson(6, "06_beyond_the_seed", "Beyond the seed", "", "lesson6/workshop"),
+           "lesson5/sphere_difference_cube", cover="sphere_union_cube"),
+    Lesson(6, "06_beyond_the_seed", "Beyond the seed", "", "lesson6/workshop", cover="workshop"),
 ]
 
 
@@ -132,6 +139,13 @@ def scene(name: str, **render_settings):
     return load_scene(ROOT / "scenes" / f"{name}.toml").with_render(**SIZE, **render_settings)
 
 
+def changed(right, wrong) -> int:
+    """How many pixels' colour differs by more than 1/255 between two frame arrays."""
+    import numpy as np
+
+    return int((np.abs(right[..., :3] - wrong[..., :3]) > 1 / 255).any(axis=2).sum())
+
+
 def pair(root: Path, folder: str, name: str, right, wrong):
     import numpy as np
 
@@ -144,7 +158,6 @@ def pair(root: Path, folder: str, name: str, right, wrong):
 
 def what_goes_wrong(root: Path = ROOT / "lessons") -> list[str]:
     """Render the "What goes wrong" pairs into root/0N_*/images/wrong-*.png; return the figures."""
-    import numpy as np
 
     figures = []
     # Lesson 1: too few steps leave the silhouette unresolved.
@@ -163,14 +176,14 @@ def what_goes_wrong(root: Path = ROOT / "lessons") -> list[str]:
         return ring * ring + y * y - r2 * r2
 
     right, wrong = pair(root, "02_sdf", "naive-torus", render(torus), render(torus, parts=Parts(sdf=raw)))
-    differ = int((np.abs(right[..., :3] - wrong[..., :3]) > 1 / 255).any(axis=2).sum())
+    differ = changed(right, wrong)
     figures.append(f"lesson 2: marched naively, {differ} of {160 * 120} pixels differ; mean steps "
           f"{right[..., 5].mean():.1f} (f / |grad f|) against {wrong[..., 5].mean():.1f} (raw f)")
 
     # Lesson 3: a normal step far too large rounds the box's edges.
     right, wrong = pair(root, "03_light_and_shadow", "normal-epsilon", render(scene("lesson3/soft_shadows")),
                         render(scene("lesson3/soft_shadows", normal_epsilon=0.1)))
-    differ = int((np.abs(right[..., :3] - wrong[..., :3]) > 1 / 255).any(axis=2).sum())
+    differ = changed(right, wrong)
     figures.append(f"lesson 3: normal_epsilon 0.1 changes {differ} pixels (the box's edges and the sphere's rim)")
 
     # Lesson 4: ping-pong mirrors, 1 bounce against 64.
@@ -189,7 +202,7 @@ def what_goes_wrong(root: Path = ROOT / "lessons") -> list[str]:
 
     sharp = replace(sharp, objects=tuple(unsmooth(o) for o in sharp.objects))
     right, wrong = pair(root, "05_csg", "sharp-seams", render(scene("lesson5/smooth_blend")), render(sharp))
-    differ = int((np.abs(right[..., :3] - wrong[..., :3]) > 1 / 255).any(axis=2).sum())
+    differ = changed(right, wrong)
     figures.append(f"lesson 5: without smoothing, {differ} pixels change (the seams)")
     figures += beyond_the_seed(root)
     return figures
@@ -218,7 +231,7 @@ def beyond_the_seed(root: Path) -> list[str]:
     grid = scene("gallery/repeat")
     one_cell = learner_sdf(scene_root(grid), lambda name: repeat_point if name == "repeat_point" else None)
     right, wrong = pair(root, folder, "repeat-own-cell", render(grid), render(grid, parts=Parts(sdf=one_cell)))
-    differ = int((np.abs(right[..., :3] - wrong[..., :3]) > 1 / 255).any(axis=2).sum())
+    differ = changed(right, wrong)
     figures.append(f"lesson 6: the repeat's own cell only, with the child off its centre: {differ} pixels change")
 
     # Ambient occlusion off, then on.
@@ -236,6 +249,6 @@ def beyond_the_seed(root: Path) -> list[str]:
     image = np.concatenate([srgb_encode(wrong[crop][..., :3]), srgb_encode(right[crop][..., :3])], axis=1)
     image = image.repeat(4, axis=0).repeat(4, axis=1)
     write_pixels(image, root / folder / "images" / "edge-before-after.png", ("R", "G", "B"))
-    differ = int((np.abs(right[..., :3] - wrong[..., :3]) > 1 / 255).any(axis=2).sum())
+    differ = changed(right, wrong)
     figures.append(f"lesson 6: 3 x 3 rays a pixel change {differ} pixels, all on the edges")
     return figures

@@ -349,7 +349,7 @@ def build(out: Path, size: str = "320x240", pictures: Callable[[Path, Path], Non
 def index_page() -> str:
     items = []
     for lesson in LESSONS:
-        first = {5: lesson.scenes[-1].stem, 6: "workshop"}.get(lesson.number, lesson.scenes[0].stem)
+        first = lesson.cover or lesson.scenes[0].stem
         items.append(f'<li><a href="{lesson.folder}/index.html">'
                      f'<img src="{lesson.folder}/images/{first}/reference.png" alt="lesson {lesson.number}: {first}">'
                      f'</a><div><a href="{lesson.folder}/index.html">'

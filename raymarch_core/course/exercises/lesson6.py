@@ -1,8 +1,9 @@
 """Lesson 6's exercises, beyond the seed: the capsule, round and onion, the repeat's point,
 the twist's bound, ambient occlusion and the anti-aliasing grid.
 
-The references are the project's own: shapes.Capsule, operators.Round, Onion, Repeat and
-Twist, light.ambient_occlusion and camera.sub_pixels.
+The references are the project's own: shapes.Capsule, operators.Round, Onion and Twist's
+shear_stretch, light.ambient_occlusion and camera.sub_pixels; repeat_point is the rule of
+operators.Repeat for the point's own cell (Repeat also asks the neighbour cells).
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ from ... import light
 from ...camera import sub_pixels as project_sub_pixels
 from ...compile import compile_distance
 from ...csg import Union
-from ...sdf import Box, Plane
+from ...operators import Onion, Round, shear_stretch
+from ...sdf import Box, Plane, Sphere
 from ...shapes import Capsule
 from ...vec import add, dot, length, scale, sub
 from ..grading import Case, Exercise, Mistake, fmt, point_sdf
@@ -76,12 +78,15 @@ CAPSULE = Exercise(
 # --- op_round and op_onion --------------------------------------------------------------
 
 
+_ANY = Sphere(center=(0.0, 0.0, 0.0), radius=1.0)  # a child for the node; its distance is given
+
+
 def op_round(d, radius):
-    return d - radius
+    return Round(radius=radius, children=(_ANY,)).distance((lambda x, y, z: d,))(0.0, 0.0, 0.0)
 
 
 def op_onion(d, thickness):
-    return abs(d) - thickness
+    return Onion(thickness=thickness, children=(_ANY,)).distance((lambda x, y, z: d,))(0.0, 0.0, 0.0)
 
 
 def _distances(seed: int):
@@ -224,8 +229,7 @@ REPEAT = Exercise(
 
 
 def twist_bound(k, rho):
-    a = abs(k) * rho
-    return 0.5 * (a + math.sqrt(a * a + 4.0))
+    return shear_stretch(k * rho)
 
 
 def _rates(seed: int):
