@@ -6,9 +6,13 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 EXTRAS := images,gl,study,workbook,mesh,preview,dev
 STAMP  := $(VENV)/.installed-$(shell echo $(EXTRAS) | tr , -)
+# The exact versions the suite last passed with (pyproject.toml states the compatible ranges);
+# a changed pin reinstalls.  tools/check-latest.sh tries the newest releases (LOCK=/dev/null).
+LOCK   := constraints/main.txt
 # bpy from PyPI pins numpy 1.26 while OpenImageIO wants numpy 2: Blender gets its own environment.
 BLENDER_VENV  := .venv-blender
 BLENDER_STAMP := $(BLENDER_VENV)/.installed
+BLENDER_LOCK  := constraints/blender.txt
 # make extension PLATFORMS=linux-x64,windows-x64,macos-arm64,macos-x64: one zip with every wheel
 PLATFORMS ?= linux-x64
 
@@ -25,11 +29,11 @@ test: $(STAMP) $(BLENDER_STAMP)
 
 blender-env: $(BLENDER_STAMP)
 
-$(BLENDER_STAMP): pyproject.toml
+$(BLENDER_STAMP): pyproject.toml $(BLENDER_LOCK)
 	@tools/install-system.sh $(PYTHON)
 	$(PYTHON) -m venv $(BLENDER_VENV)
-	$(BLENDER_VENV)/bin/python -m pip install --quiet --upgrade pip
-	$(BLENDER_VENV)/bin/python -m pip install --quiet -e ".[blender]" pytest pytest-xdist
+	$(BLENDER_VENV)/bin/python -m pip install --quiet -c $(BLENDER_LOCK) --upgrade pip
+	$(BLENDER_VENV)/bin/python -m pip install --quiet -c $(BLENDER_LOCK) -e ".[blender]" pytest pytest-xdist
 	@touch $@
 
 extension: $(STAMP) $(BLENDER_STAMP)
@@ -40,11 +44,11 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/gl_speed.py
 	$(BIN)/python benchmarks/preview_fps.py
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml $(LOCK)
 	@tools/install-system.sh $(PYTHON) --base
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]"
+	$(BIN)/python -m pip install --quiet -c $(LOCK) --upgrade pip
+	$(BIN)/python -m pip install --quiet -c $(LOCK) -e ".[$(EXTRAS)]"
 	@touch $@
 
 clean:

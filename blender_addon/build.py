@@ -127,7 +127,7 @@ def build_into(sc, source: str, bl_scene, options: Options, made: Made, manifold
             if solids is not None:
                 obj = object_from_manifold(name, solids[k], collection, made)
             else:
-                obj = boolean_modifier_build(node, [], name, ctx, collection, made, options.booleans)
+                obj = boolean_modifier_build(node, [], name, ctx, collection, made, options.booleans, where)
         except (mesh.MeshError, BuildError):
             raise
         except Exception as err:
@@ -280,18 +280,20 @@ def shade(me, sharp_angle: float) -> None:
     me.set_sharp_from_angle(angle=math.radians(sharp_angle))
 
 
-def boolean_modifier_build(node, chain: list, name: str, ctx, collection, made: Made, solver: str):
+def boolean_modifier_build(node, chain: list, name: str, ctx, collection, made: Made, solver: str,
+                           where: str = "node"):
     """The same CSG with Blender's Boolean modifier: one mesh per primitive (placed by its
     own and its ancestors' transforms), combined left to right, modifiers applied.  A node
     whose Blender face (``blender_boolean``) names no operation, or a smooth one, is one
     manifold3d mesh."""
     operation = node.blender_boolean if getattr(node, "smooth", 0.0) == 0.0 else None
     if operation is None:
-        solid = mesh.build(node, ctx)
+        solid = mesh.build(node, ctx, where)
         for outer in reversed(chain):
             solid = mesh.placed(outer, solid)
         return object_from_manifold(name, solid, collection, made)
-    parts = [boolean_modifier_build(child, [*chain, node], f"{name}.{k}", ctx, collection, made, solver)
+    parts = [boolean_modifier_build(child, [*chain, node], f"{name}.{k}", ctx, collection, made, solver,
+                                    f"{where}.children[{k}]")
              for k, child in enumerate(node.children)]
     base = parts[0]
     for other in parts[1:]:

@@ -5,6 +5,8 @@
 1. Downloads the manifold3d wheels for Blender's Python (CPython 3.11: Blender 4.2 up
    to, not including, 5.1) and each platform asked for (default: this machine's,
    linux-x64) into blender_addon/wheels/ (pip download; skipped when they are there).
+   The version is the one the Blender suite is pinned to (constraints/blender.txt), so
+   the zip ships what tests/blender ran with.
 2. Lays out a staging folder: the add-on's files that run inside Blender (not
    headless.py, which runs the bpy module from a checkout), the wheels, the
    standard-library-only modules of raymarch_core as the subpackage ``raymarch_core``
@@ -38,7 +40,7 @@ VENDORED = ["__init__", "vec", "limits", "schema", "nodes", "sdf", "shapes", "op
 """The modules the add-on needs; all standard library only (tests/test_imports.py checks)."""
 NOT_SHIPPED = {"headless.py", "README.md", "blender_manifest.toml"}
 """headless.py drives the bpy module from a checkout; it cannot run inside Blender."""
-MANIFOLD3D = "3.5.5"
+BLENDER_LOCK = ROOT / "constraints" / "blender.txt"
 PLATFORMS = {
     # Blender's platform name: the wheel's platform tag on PyPI, as pip download asks for it
     "linux-x64": ("manylinux_2_27_x86_64.manylinux_2_28_x86_64", ["manylinux_2_28_x86_64"]),
@@ -46,6 +48,15 @@ PLATFORMS = {
     "macos-arm64": ("macosx_11_0_arm64", ["macosx_11_0_arm64"]),
     "macos-x64": ("macosx_10_14_x86_64", ["macosx_10_14_x86_64"]),
 }
+
+
+def manifold3d_version(lock: Path = BLENDER_LOCK) -> str:
+    """The manifold3d version pinned in the Blender environment's lock file."""
+    for line in lock.read_text().splitlines():
+        name, _, version = line.split("#", 1)[0].strip().partition("==")
+        if name.lower() == "manifold3d" and version:
+            return version
+    raise SystemExit(f"build_extension: {lock} pins no manifold3d version (a line manifold3d==X.Y.Z)")
 
 
 def manifest_text() -> str:
@@ -69,19 +80,20 @@ def wheel_for(platform: str) -> Path:
     folder = ADDON / "wheels"
     folder.mkdir(exist_ok=True)
     tag, asked = PLATFORMS[platform]
-    pattern = f"manifold3d-{MANIFOLD3D}-cp311-cp311-*{tag.split('.')[0].split('_')[0]}*.whl"
+    version = manifold3d_version()
+    pattern = f"manifold3d-{version}-cp311-cp311-*{tag.split('.')[0].split('_')[0]}*.whl"
     for existing in sorted(folder.glob(pattern)):
         if _fits(existing.name, platform):
             return existing
     command = [sys.executable, "-m", "pip", "download", "--quiet", "--no-deps", "--only-binary=:all:",
-               "--python-version", "3.11", "--implementation", "cp", "-d", str(folder), f"manifold3d=={MANIFOLD3D}"]
+               "--python-version", "3.11", "--implementation", "cp", "-d", str(folder), f"manifold3d=={version}"]
     for name in asked:
         command += ["--platform", name]
     subprocess.run(command, check=True)
-    for existing in sorted(folder.glob(f"manifold3d-{MANIFOLD3D}-*.whl")):
+    for existing in sorted(folder.glob(f"manifold3d-{version}-*.whl")):
         if _fits(existing.name, platform):
             return existing
-    raise SystemExit(f"build_extension: pip gave no manifold3d {MANIFOLD3D} wheel for {platform}")
+    raise SystemExit(f"build_extension: pip gave no manifold3d {version} wheel for {platform}")
 
 
 def _fits(name: str, platform: str) -> bool:

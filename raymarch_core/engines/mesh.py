@@ -70,12 +70,20 @@ def build(node: Node, ctx: MeshContext, path: str = "node"):
     children = [build(child, ctx, f"{path}.children[{k}]") for k, child in enumerate(node.children)]
     try:
         solid = node.mesh(ctx, children)
+        status = solid.status()
     except MeshError as err:  # the node's own reason (a repeat past its copies), with its key path
         raise MeshError(f"{path}: {err}") from None
-    status = solid.status()
+    except manifold_error(ctx.m3d) as err:  # manifold3d >= 4 raises where 3.x set the status
+        status = err.code
     if status != ctx.m3d.Error.NoError:
         raise MeshError(f"{path}: manifold3d could not build this {node.type_name}: {status.name}")
     return placed(node, solid)
+
+
+def manifold_error(m3d) -> type[BaseException] | tuple[()]:
+    """The exception manifold3d raises for a solid that failed (``ManifoldError``, whose
+    ``code`` is the ``Error`` member that 3.x gave as ``status()``); 3.x has none."""
+    return getattr(m3d, "ManifoldError", ())
 
 
 def build_scene(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE) -> list:

@@ -4,6 +4,7 @@ the "match the marcher" look."""
 
 from __future__ import annotations
 
+import importlib.metadata
 import json
 import os
 import subprocess
@@ -216,6 +217,10 @@ def test_the_built_zip_passes_blenders_validator_and_ships_nothing_that_cannot_r
     assert not [n for n in names if n.endswith("README.md") or "__pycache__" in n]
     manifest = zipfile.ZipFile(archive).read("blender_manifest.toml").decode()
     assert 'platforms = ["linux-x64"]' in manifest and "blender_version_max" in manifest
+    tested = importlib.metadata.version("manifold3d")  # this suite's, installed through constraints/blender.txt
+    shipped = [n for n in names if n.startswith("wheels/manifold3d-")]
+    assert [n.split("-")[1] for n in shipped] == [tested], (shipped, tested)
+    assert f'"./wheels/manifold3d-{tested}-' in manifest
     tool = next(Path(sys.prefix).glob("lib/python*/site-packages/bpy/*/scripts/addons_core/bl_pkg/cli/blender_ext.py"))
     result = subprocess.run([sys.executable, str(tool), "validate", str(archive)], capture_output=True, text=True)
     assert result.returncode == 0 and "Success" in result.stdout, result.stdout + result.stderr
@@ -260,3 +265,27 @@ def test_the_zip_installs_enables_imports_disables_and_uninstalls_through_blende
                       "disabled": True}
     left = [p for p in home.rglob("*") if "raymarch" in p.name]
     assert left == [], left
+
+
+@pytest.mark.parametrize("booleans", ["MANIFOLD3D", "EXACT"])
+def test_a_solid_manifold3d_refuses_names_its_key_path_and_leaves_nothing(fresh, tmp_path, monkeypatch, booleans):
+    """manifold3d 3.x sets NotManifold as the status, 4.x raises ManifoldError: one MeshError either way."""
+    import manifold3d
+    import numpy as np
+
+    from raymarch_core.engines.mesh import MeshError
+    from raymarch_core.sdf import Box
+
+    def open_mesh(self, ctx, children=()):  # a single triangle: not a closed solid
+        verts = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], dtype=np.float32)
+        return manifold3d.Manifold(manifold3d.Mesh(verts, np.array([[0, 1, 2]], dtype=np.uint32)))
+
+    monkeypatch.setattr(Box, "mesh", open_mesh)
+    path = write(tmp_path, '[[objects]]\ntype = "difference"\n' + sphere(0.0) +
+                 '[[objects.children]]\ntype = "box"\ncenter = [0.0, 0.0, 0.0]\nhalf_size = [0.5, 0.5, 0.5]\n')
+    before = (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.materials), len(bpy.data.collections))
+    with pytest.raises(MeshError, match=r"objects\[0\]\.children\[1\]: manifold3d could not build this box: "
+                                        r"NotManifold"):
+        build.import_scene(path, fresh, options=build.Options(booleans=booleans))
+    assert (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.materials),
+            len(bpy.data.collections)) == before
