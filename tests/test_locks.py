@@ -89,6 +89,9 @@ def test_the_main_and_blender_locks_test_the_same_manifold3d():
     import build_extension
 
     assert pins(MAIN)["manifold3d"] == pins(BLENDER)["manifold3d"] == build_extension.manifold3d_version()
+    manifest = tomllib.loads((ROOT / "blender_addon" / "blender_manifest.toml").read_text())
+    assert all(w.startswith(f"./wheels/manifold3d-{pins(BLENDER)['manifold3d']}-") for w in manifest["wheels"]), (
+        "blender_addon/blender_manifest.toml names another manifold3d than constraints/blender.txt")
 
 
 def test_the_numpy_split_that_forces_two_environments_is_still_there():

@@ -86,7 +86,7 @@ def test_build_step_produces_the_extension_zip(tmp_path):
     subprocess.run([sys.executable, str(ROOT / "tools" / "build_extension.py"), "-o", str(tmp_path)], check=True)
     archive = next(tmp_path.glob("*.zip"))
     names = set(zipfile.ZipFile(archive).namelist())
-    manifest = tomllib.loads((ADDON / "blender_manifest.toml").read_text())
+    manifest = tomllib.loads(zipfile.ZipFile(archive).read("blender_manifest.toml").decode())
     assert "blender_manifest.toml" in names and "__init__.py" in names
     assert {w.removeprefix("./") for w in manifest["wheels"]} <= names
     assert {"raymarch_core/scene.py", "raymarch_core/sdf.py", "raymarch_core/engines/mesh.py"} <= names
