@@ -18,7 +18,7 @@ def test_the_solution_passes_and_its_picture_matches(number, tmp_path, capsys):
     path = write(tmp_path, solution(number), "solution.py")
     assert main(["lesson", str(number), "--check", str(path), "-o", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "FAILED" not in out and " 0 of 19200 pixels differ by more than 1/255" in out
+    assert "FAILED" not in out and "every one of the 19200 pixels agrees with the reference's to 1/255" in out
     assert f"{len(EXERCISES[number])} of {len(EXERCISES[number])} functions passed" in out
     for ex in EXERCISES[number]:
         assert f"  {ex.name:<16} ok" in out

@@ -79,10 +79,10 @@ def test_a_complete_mymarcher_passes_lessons_5_and_6_and_renders_every_lesson_sc
     complete_marcher(folder)
     assert main(["lesson", "5", "--check", str(folder), "-o", str(tmp_path / "out"), "--size", "64x48"]) == 0
     out = capsys.readouterr().out
-    assert "4 of 4 functions passed" in out and " 0 of 3072 pixels differ" in out
+    assert "4 of 4 functions passed" in out and "every one of the 3072 pixels agrees" in out
     assert main(["lesson", "6", "--check", str(folder), "-o", str(tmp_path / "out"), "--size", "64x48"]) == 0
     out = capsys.readouterr().out
-    assert "7 of 7 functions passed" in out and " 0 of 3072 pixels differ" in out
+    assert "7 of 7 functions passed" in out and "every one of the 3072 pixels agrees" in out
     module = load_exercise(folder / "mymarcher.py")
     scenes = [path for lesson in LESSONS for path in lesson.scenes]
     assert len(scenes) == 15

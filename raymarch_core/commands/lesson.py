@@ -115,38 +115,60 @@ def _stamp(path: Path):
 
 
 def grade_once(lesson, path: Path, out: Path, size: tuple[int, int], cache: dict | None = None) -> int:
-    """Grade the file, print the verdicts, draw the panel: 0 when everything passed."""
-    from ..course.lessons import grade_lesson, load_exercise
+    """Grade the file in the grader's child process (course/sandbox.py), print what it
+    printed and then the verdicts, draw the panel: 0 when everything passed."""
+    from ..course.sandbox import check as sandboxed
 
-    module = load_exercise(path)
-    verdicts = grade_lesson(lesson.number, module)
+    report = sandboxed(lesson, path, size)
     print(f"lesson {lesson.number}: grading {path}")
-    for v in verdicts:
+    shown(report.loading_output, report.loading_more, "    your file printed while loading")
+    for v in report.verdicts:
         print(f"  {v.exercise.name:<16} {'ok' if v.passed else 'FAILED'}"
               + ("" if v.summary in ("ok", "FAILED") else f": {v.summary}"))
         for line in v.lines:
             print(f"      {'ok    ' if line.passed else 'FAILED'}  {line.text}")
+            shown(line.output, line.more_output, "              it printed")
         if v.diagnosis:
             print(f"    diagnosis: {v.diagnosis}")
         if v.hint:
             print(f"    hint: {v.hint}")
-    crashed = frozenset(v.exercise.name for v in verdicts if v.crashed)
-    picture_ok = draw(lesson, module, path, out, size, cache if cache is not None else {}, crashed)
-    passed = sum(v.passed for v in verdicts)
-    print(f"{passed} of {len(verdicts)} functions passed" + ("" if picture_ok else "; your picture is not the "
-                                                              "reference's yet"))
+        if v.note:
+            print(f"    note: {v.note}")
+    shown(report.stray, report.stray_more, "    written past print, straight to the terminal's file descriptors")
+    crashed = frozenset(v.exercise.name for v in report.verdicts if v.crashed)
+    picture_ok = draw(lesson, report, out, size, cache if cache is not None else {}, crashed)
+    passed = sum(v.passed for v in report.verdicts)
+    print(f"{passed} of {len(report.verdicts)} functions passed" + ("" if picture_ok else "; your picture is not "
+                                                                     "the reference's yet"))
     sys.stdout.flush()
-    return 0 if passed == len(verdicts) and picture_ok else FAILED
+    return 0 if passed == len(report.verdicts) and picture_ok else FAILED
 
 
-def draw(lesson, module, path: Path, out: Path, size: tuple[int, int], cache: dict,
+def shown(lines, more: int, heading: str) -> None:
+    """The learner's own output, marked off from the verdict lines by "| "."""
+    if not lines and not more:
+        return
+    count = f"{len(lines)} lines and more, until it was stopped" if more < 0 else \
+        f"{len(lines) + more} line{'s' if len(lines) + more != 1 else ''}"
+    print(f"{heading} ({count}):")
+    indent = " " * (len(heading) - len(heading.lstrip()) + 2)
+    for text in lines:
+        print(f"{indent}| {printable(text)}")
+    if more:
+        print(f"{indent}({'more lines' if more < 0 else f'{more} more line' + 's' * (more != 1)} not shown)")
+
+
+def printable(text: str) -> str:
+    """A printed line as the terminal should show it: no control characters, no escapes."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def draw(lesson, report, out: Path, size: tuple[int, int], cache: dict,
          crashed: frozenset[str] = frozenset()) -> bool:
-    """The check panel: the lesson's scene drawn with the learner's functions beside the
-    reference's (those that crashed when graded are left out).  False when the learner's
-    picture differs, could not be drawn, or left a function out."""
-    from ..course.guard import TookTooLong, WrongReturn, grader_seconds, learner_line, time_limit
+    """The check panel: the lesson's scene drawn with the learner's functions (in the
+    grader's child process) beside the reference's; those that crashed when graded are left
+    out.  False when the learner's picture differs, could not be drawn, or left a function out."""
     from ..course.lessons import check_scene
-    from ..course.mine import assemble
     from ..course.panel import differing, panel
     from ..image import write_pixels
     from ..render import render
@@ -155,43 +177,35 @@ def draw(lesson, module, path: Path, out: Path, size: tuple[int, int], cache: di
     if "reference" not in cache:
         cache["reference"] = render(scene, workers=1)
     reference = cache["reference"]
-    made = assemble(module, scene, lesson.number, crashed)
-    yours, why = None, ""
-    try:
-        with time_limit(4 * grader_seconds()):
-            yours = render(scene, parts=made.parts)
-    except NotImplementedError:
-        why = "not until your functions are written"
-    except TookTooLong:
-        why = f"drawing with your functions took over {4 * grader_seconds():g} s (stopped)"
-    except WrongReturn as err:
-        why = str(err)
-    except SystemExit as err:
-        why = f"your function called sys.exit({err.code!r}); the grader stopped it"
-    except Exception as err:  # the learner's code, inside the renderer
-        why = f"drawing with your functions raised {type(err).__name__}: {err}{learner_line(err, path)}"
+    yours, why = report.picture, report.why
+    if yours is not None and (yours.width, yours.height) != (reference.width, reference.height):
+        yours, why = None, "the picture your functions drew has the wrong size"
     over = int(differing(reference, yours).sum()) if yours is not None else -1
     name = lesson.check_scene.split("/")[-1]
     captions = (f"reference: {name}", "yours" if yours is not None else "yours: not drawn",
                 f"difference: {over} px" if yours is not None else "difference",
-                "steps: your march" if "march" in made.yours else "steps: the project's march")
+                "steps: your march" if "march" in report.yours else "steps: the project's march")
     out.mkdir(parents=True, exist_ok=True)
     written = write_pixels(panel(reference, yours, scene.render.max_steps, captions), out / "check.png",
                            ("R", "G", "B"))
     w, h = size
     print(f"  picture: {written} (above: the reference | yours; below: the difference | the steps)")
+    shown(report.picture_output, report.picture_more, "    your functions printed while drawing")
     if yours is None:
         print(f"    yours: none: {why}")
+    elif over == 0:
+        print(f"    every one of the {w * h} pixels agrees with the reference's to 1/255")
     else:
         print(f"    {over} of {w * h} pixels differ by more than 1/255 (black in the difference: equal; red to "
               "yellow: 1/255 to 2/255 and more; magenta: one hits where the other misses)")
     if crashed:
-        print(f"    left out of the picture: your {', '.join(sorted(crashed))} (it did not return a value above)")
+        print(f"    left out of the picture: your {', '.join(sorted(crashed))} (it failed above; the project's "
+              "takes its place)")
     drawn = "drawn" if yours is not None else "to be drawn"
-    if made.yours:
-        print(f"    {drawn} with your {', '.join(made.yours)}"
-              + (f"; the project's {', '.join(made.project)}" if made.project else ""))
+    if report.yours:
+        print(f"    {drawn} with your {', '.join(report.yours)}"
+              + (f"; the project's {', '.join(report.project)}" if report.project else ""))
     else:
-        print(f"    {drawn} with the project's {', '.join(made.project)} only: each function you write takes "
+        print(f"    {drawn} with the project's {', '.join(report.project)} only: each function you write takes "
               "its place")
     return yours is not None and over == 0 and not crashed

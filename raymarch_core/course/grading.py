@@ -20,7 +20,8 @@ wrong kinds of return value), so whatever it does, each line is one sentence.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
+import time
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -85,6 +86,9 @@ class Exercise:
 class Line:
     passed: bool
     text: str
+    output: tuple[str, ...] = ()
+    """What the learner's function printed at this line's calls (the first lines of it)."""
+    more_output: int = 0
 
 
 @dataclass
@@ -97,58 +101,164 @@ class Verdict:
     hint: str = ""
     crashed: bool = False
     """It raised, hung, exited or returned the wrong kind of value, rather than a wrong number."""
+    note: str = ""
+    """Said beside the verdict, whatever it is: graded with the project's reflect, or slow."""
+
+
+@dataclass
+class Outcome:
+    """One call of the learner's function, as recorded where it ran (the grader's child
+    process, or this one): what it returned and what is compared, or the sentence that
+    says what went wrong instead."""
+
+    returned: object = None
+    compared: object = None
+    failure: str = ""
+    """It raised, exited or returned the wrong kind of value: the sentence that says so."""
+    not_written: bool = False
+    output: tuple[str, ...] = ()
+    """The first lines it printed (sandbox.SHOWN at most)."""
+    more_output: int = 0
+    """How many more lines it printed (-1: more, how many unknown, since it was stopped)."""
+    seconds: float = 0.0
+
+
+@dataclass(frozen=True)
+class Call:
+    """One call the grader makes: a named case, or a random point."""
+
+    where: str
+    """Where, as the verdict says it: the case's name, or the points' name and the arguments."""
+    args: tuple
+    point: bool
+
+
+def calls(exercise: Exercise) -> Iterator[Call]:
+    """Every call the grader makes of one function, in order: the named cases, then the points."""
+    for case in exercise.cases:
+        yield Call(case.name, case.args, False)
+    for args in exercise.points():
+        yield Call(f"{exercise.points_name} ({exercise.show(args)})", args, True)
+
+
+def collect(exercise: Exercise, learner: Callable, path: Path | None = None,
+            watch: Callable[[int], None] | None = None) -> Iterator[Outcome]:
+    """Call the learner's function at each of the grader's calls, recording what happened.
+    Stops after a call that fails, and after the first random point that disagrees with the
+    reference (the rest would only repeat it).  ``watch(k)`` is told before call k."""
+    for k, call in enumerate(calls(exercise)):
+        if watch is not None:
+            watch(k)
+        outcome = attempt(exercise, learner, call.args, path)
+        yield outcome
+        if outcome.failure or outcome.not_written:
+            return
+        if call.point and not agrees(exercise, outcome, call.args):
+            return
+
+
+def attempt(exercise: Exercise, learner: Callable, args: tuple, path: Path | None) -> Outcome:
+    started = time.perf_counter()
+    try:
+        returned, compared = exercise.run(learner, args)
+        outcome = Outcome(returned, compared)
+    except NotImplementedError:
+        outcome = Outcome(not_written=True)
+    except TookTooLong:
+        raise
+    except WrongReturn as err:
+        outcome = Outcome(failure=str(err))
+    except SystemExit as err:
+        outcome = Outcome(failure=f"{exercise.name} called sys.exit({err.code!r}){learner_line(err, path)}: the "
+                                  "grader stopped it; return a value instead")
+    except Exception as err:  # the learner's code may raise anything
+        text = message(err)
+        outcome = Outcome(failure=f"{exercise.name} raised {type(err).__name__}{': ' + text if text else ''}"
+                                  f"{learner_line(err, path)}")
+    except KeyboardInterrupt:
+        raise
+    except BaseException as err:
+        outcome = Outcome(failure=f"{exercise.name} raised {type(err).__name__}{learner_line(err, path)}, a "
+                                  "BaseException: raise an Exception, or return a value")
+    outcome.seconds = time.perf_counter() - started
+    return outcome
+
+
+def agrees(exercise: Exercise, outcome: Outcome, args: tuple) -> bool:
+    expected = exercise.run(exercise.reference, args)[1]
+    try:
+        return close(shaped(outcome.compared, expected, exercise.name), expected, exercise.tolerance)
+    except WrongReturn:
+        return False
 
 
 def grade(exercise: Exercise, learner: Callable, path: Path | None = None) -> Verdict:
-    """Grade the learner's function: every named case on its own line, then the random points."""
+    """Grade the learner's function in this process (the command grades in a child process,
+    sandbox.py, with the same ``collect`` there and ``judge`` here)."""
+    outcomes: list[Outcome] = []
+    ended = ""
+    try:
+        with time_limit(grader_seconds()):
+            outcomes.extend(collect(exercise, learner, path))
+    except TookTooLong:
+        ended = too_long(exercise.name)
+    return judge(exercise, outcomes, ended)
+
+
+def too_long(name: str) -> str:
+    return (f"{name} did not return within {grader_seconds():g} s (an endless loop? the grader stopped it; "
+            "RAYMARCH_GRADER_SECONDS sets the limit)")
+
+
+def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdict:
+    """The verdict on the recorded outcomes: every named case on its own line, then the
+    random points.  The comparison with the reference happens here, never where the
+    learner's code ran.  ``ended`` says why the outcomes stop short (the time limit, or the
+    process that died), or is "" when they are complete."""
     name = exercise.name
     lines: list[Line] = []
     tried: list[tuple[tuple, object]] = []
     first_wrong: tuple[str, object, object, object] | None = None
-    where = ""
-    try:
-        with time_limit(grader_seconds()):
-            for case in exercise.cases:
-                where = case.name
-                outcome = _one(exercise, learner, case.args, path)
-                if isinstance(outcome, str):
-                    if outcome.startswith("not written yet"):
-                        return Verdict(exercise, False, outcome)
-                    lines.append(Line(False, f"{case.name}: {outcome}"))
-                    return Verdict(exercise, False, "FAILED", lines, crashed=True)
-                returned, compared, expected_returned, expected = outcome
-                tried.append((case.args, compared))
-                if close(compared, expected, exercise.tolerance):
-                    lines.append(Line(True, case.name))
-                else:
-                    lines.append(Line(False, f"{case.name}: yours gave {exercise.tell(returned, compared)}, "
-                                             f"the reference {exercise.tell(expected_returned, expected)}"))
-                    first_wrong = first_wrong or (case.name, returned, compared, expected)
-            count = 0
-            for count, args in enumerate(exercise.points()):  # noqa: B007 - count is read after the loop
-                where = f"{exercise.points_name} ({exercise.show(args)})"
-                outcome = _one(exercise, learner, args, path)
-                if isinstance(outcome, str):
-                    lines.append(Line(False, f"{where}: {outcome}"))
-                    return Verdict(exercise, False, "FAILED", lines, crashed=True)
-                returned, compared, expected_returned, expected = outcome
-                tried.append((args, compared))
-                if not close(compared, expected, exercise.tolerance):
-                    lines.append(Line(False, f"{exercise.points_name}, at {exercise.show(args)}: yours gave "
-                                             f"{exercise.tell(returned, compared)}, the reference "
-                                             f"{exercise.tell(expected_returned, expected)}"))
-                    first_wrong = first_wrong or (where, returned, compared, expected)
-                    break
-            else:
-                if exercise.points_name:
-                    lines.append(Line(True, f"{count + 1} {exercise.points_name}"))
-            if first_wrong is None:
-                return Verdict(exercise, True, "ok", lines)
-            mistake = diagnose(exercise, tried)
-    except TookTooLong:
-        lines.append(Line(False, f"{where}: {name} did not return within {grader_seconds():g} s (an endless "
-                                 "loop? the grader stopped it; RAYMARCH_GRADER_SECONDS sets the limit)"))
-        return Verdict(exercise, False, "FAILED", lines, crashed=True)
+    points, point_wrong = 0, False
+    quiet: list[Outcome] = []
+    """The points that passed: their output goes under the points' line."""
+    for k, call in enumerate(calls(exercise)):
+        if k >= len(outcomes):
+            reason = ended or "the grader's process stopped before it (its output ends here)"
+            lines.append(Line(False, f"{call.where}: {reason}"))
+            return Verdict(exercise, False, "FAILED", lines, crashed=True)
+        outcome = outcomes[k]
+        if outcome.not_written:
+            return Verdict(exercise, False, "not written yet (it raises NotImplementedError)")
+        expected_returned, expected = exercise.run(exercise.reference, call.args)
+        try:
+            compared = shaped(outcome.compared, expected, name) if not outcome.failure else None
+        except WrongReturn as err:
+            outcome.failure = str(err)
+        if outcome.failure:
+            lines.append(printed(Line(False, f"{call.where}: {outcome.failure}"), [*quiet, outcome]))
+            return Verdict(exercise, False, "FAILED", lines, crashed=True)
+        tried.append((call.args, compared))
+        right = close(compared, expected, exercise.tolerance)
+        if right and not call.point:
+            lines.append(printed(Line(True, call.where), [outcome]))
+        elif not right:
+            shown = exercise.points_name + ", at " + exercise.show(call.args) if call.point else call.where
+            lines.append(printed(Line(False, f"{shown}: yours gave {exercise.tell(outcome.returned, compared)}, "
+                                             f"the reference {exercise.tell(expected_returned, expected)}"),
+                                 [*quiet, outcome]))
+            first_wrong = first_wrong or (call.where, outcome.returned, compared, expected)
+            if call.point:
+                point_wrong = True
+                break
+        if call.point:
+            points += 1
+            quiet.append(outcome)
+    if exercise.points_name and not point_wrong:
+        lines.append(printed(Line(True, f"{points} {exercise.points_name}"), quiet))
+    if first_wrong is None:
+        return Verdict(exercise, True, "ok", lines)
+    mistake = diagnose(exercise, tried)
     if mistake is not None:
         return Verdict(exercise, False, "FAILED", lines, diagnosis=mistake.diagnosis)
     case_name, returned, compared, expected = first_wrong
@@ -159,25 +269,23 @@ def grade(exercise: Exercise, learner: Callable, path: Path | None = None) -> Ve
                    hint=exercise.idea)
 
 
-def _one(exercise: Exercise, learner: Callable, args: tuple, path: Path | None):
-    """(returned, compared, reference's returned, reference's compared), or a sentence saying
-    what went wrong in the learner's function."""
-    expected_returned, expected = exercise.run(exercise.reference, args)
+def printed(line: Line, outcomes: list[Outcome], shown: int = 20) -> Line:
+    """The line, with what the learner's function printed at those calls: the first
+    ``shown`` lines in all, and how many more."""
+    output = [text for o in outcomes for text in o.output]
+    line.output = tuple(output[:shown])
+    line.more_output = len(output) - len(line.output) + sum(o.more_output for o in outcomes)
+    if any(o.more_output < 0 for o in outcomes):
+        line.more_output = -1  # it was stopped while printing: how much more is not known
+    return line
+
+
+def message(err: BaseException) -> str:
+    """An exception's text, even when turning it into text fails."""
     try:
-        returned, compared = exercise.run(learner, args)
-        compared = shaped(compared, expected, exercise.name)
-    except NotImplementedError:
-        return "not written yet (it raises NotImplementedError)"
-    except TookTooLong:
-        raise
-    except WrongReturn as err:
         return str(err)
-    except SystemExit as err:
-        return (f"{exercise.name} called sys.exit({err.code!r}){learner_line(err, path)}: the grader stopped "
-                "it; return a value instead")
-    except Exception as err:  # the learner's code may raise anything
-        return f"{exercise.name} raised {type(err).__name__}: {err}{learner_line(err, path)}"
-    return returned, compared, expected_returned, expected
+    except Exception:  # a learner's exception class can break __str__
+        return "(its message could not be turned into text)"
 
 
 def diagnose(exercise: Exercise, tried: list[tuple[tuple, object]]) -> Mistake | None:

@@ -18,6 +18,7 @@ import signal
 import threading
 import traceback
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
 
@@ -34,6 +35,15 @@ class TookTooLong(Exception):  # noqa: N818 - reads better where it is raised
 
 class WrongReturn(Exception):  # noqa: N818
     """The learner's function returned something of the wrong kind; the message says what."""
+
+
+@dataclass(frozen=True)
+class Foreign:
+    """A value the learner's code returned that does not leave the grader's child process as
+    it is (an object of its own class, a numpy array, a list too long to send): what it
+    was, in words.  It is never a number, so the verdict says what it was instead."""
+
+    what: str
 
 
 @contextlib.contextmanager
@@ -59,6 +69,8 @@ def describe(value) -> str:
     """What a value is, as a learner would say it."""
     if value is None:
         return "None (a function that ends without `return` gives None)"
+    if isinstance(value, Foreign):
+        return value.what
     if isinstance(value, bool):
         return f"{value} (a truth value)"
     if isinstance(value, str):

@@ -9,8 +9,10 @@ lesson's check scene with the learner's functions (mine.py) beside the reference
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 from types import ModuleType
@@ -117,13 +119,44 @@ def grade_lesson(lesson: int, module: ModuleType) -> list[Verdict]:
             f"{where}the file has no function {', '.join(missing)}: lesson {lesson}'s exercises are "
             f"{', '.join(ex.signature for ex in exercises)} (`raymarch lesson {lesson} --new DIR` adds their stubs "
             "to DIR/mymarcher.py)")
-    verdicts = [grade(ex, getattr(module, ex.name), path) for ex in exercises]
+    verdicts = []
+    for ex in exercises:
+        with project_functions(module, ex.uses):
+            verdicts.append(grade(ex, getattr(module, ex.name), path))
+    return with_dependency_notes(verdicts)
+
+
+@contextlib.contextmanager
+def project_functions(module: ModuleType, names: tuple[str, ...]) -> Iterator[None]:
+    """The learner's module with the project's own functions in place of ``names``, for as
+    long as a function that calls them is graded: follow_mirrors is graded with the
+    project's reflect, so its verdict is about itself alone (the picture keeps the
+    learner's reflect)."""
+    if not names:
+        yield
+        return
+    from .exercises import exercise
+
+    saved = {name: module.__dict__[name] for name in names if name in module.__dict__}
+    for name in names:
+        module.__dict__[name] = exercise(name).reference
+    try:
+        yield
+    finally:
+        for name in names:
+            module.__dict__.pop(name, None)
+        module.__dict__.update(saved)
+
+
+def with_dependency_notes(verdicts: list[Verdict]) -> list[Verdict]:
+    """Once, on a function graded with the project's version of another that failed: say so."""
     failed = {v.exercise.name for v in verdicts if not v.passed}
     for v in verdicts:
         before = [name for name in v.exercise.uses if name in failed]
-        if before and not v.passed:
-            v.diagnosis = (f"{v.exercise.name} calls your {', '.join(before)}, which failed above: fix "
-                           f"{'it' if len(before) == 1 else 'them'} first. ") + v.diagnosis
+        if before:
+            names = ", ".join(before)
+            v.note = (f"{v.exercise.name} was graded with the project's {names}, since yours failed above; the "
+                      f"picture uses yours.")
     return verdicts
 
 
