@@ -64,11 +64,12 @@ def manifest_text() -> str:
 
 
 def blender_ext() -> Path:
-    """Blender's extension tool, inside the bpy wheel of .venv-blender (or RAYMARCH_BLENDER_EXT)."""
+    """Blender's extension tool, inside the bpy wheel of .venv-blender (or of $RAYMARCH_BLENDER_VENV, or
+    the file $RAYMARCH_BLENDER_EXT)."""
     if os.environ.get("RAYMARCH_BLENDER_EXT"):
         return Path(os.environ["RAYMARCH_BLENDER_EXT"])
-    found = sorted((ROOT / ".venv-blender").glob("lib/python*/site-packages/bpy/*/scripts/addons_core/bl_pkg/cli/"
-                                                 "blender_ext.py"))
+    venv = Path(os.environ.get("RAYMARCH_BLENDER_VENV") or ROOT / ".venv-blender")
+    found = sorted(venv.glob("lib/python*/site-packages/bpy/*/scripts/addons_core/bl_pkg/cli/blender_ext.py"))
     if not found:
         raise SystemExit("build_extension: Blender's blender_ext.py was not found: run `make blender-env` "
                          "(it ships inside the bpy wheel), or set RAYMARCH_BLENDER_EXT")

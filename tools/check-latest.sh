@@ -20,6 +20,8 @@ scratch="${RAYMARCH_LATEST_DIR:-$(mktemp -d /tmp/raymarch-latest.XXXXXX)}"
 mkdir -p "$scratch"
 log="$scratch/make-test.log"
 echo "drift check, $(date -u +%Y-%m-%d): newest releases in $scratch"
+# The extension build (tests/test_mesh.py) finds Blender's tool in the scratch Blender venv.
+export RAYMARCH_BLENDER_VENV="$scratch/venv-blender"
 # -i: the Blender suite runs even when the main one fails; a failed step shows as "(ignored)".
 RAYMARCH_DRIFT_CHECK=1 make -i --no-print-directory PYTHON="$python" VENV="$scratch/venv" \
     BLENDER_VENV="$scratch/venv-blender" LOCK=/dev/null BLENDER_LOCK=/dev/null test >"$log" 2>&1

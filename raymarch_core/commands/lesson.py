@@ -168,25 +168,24 @@ def draw(lesson, report, out: Path, size: tuple[int, int], cache: dict,
     """The check panel: the lesson's scene drawn with the learner's functions (in the
     grader's child process) beside the reference's; those that crashed when graded are left
     out.  False when the learner's picture differs, could not be drawn, or left a function out."""
-    from ..course.lessons import check_scene
+    from ..course.lessons import check_picture, check_scenes
     from ..course.panel import differing, panel
     from ..image import write_pixels
-    from ..render import render
 
-    scene = check_scene(lesson, size)
+    scenes = check_scenes(lesson, size)
     if "reference" not in cache:
-        cache["reference"] = render(scene, workers=1)
+        cache["reference"] = check_picture(scenes, size)
     reference = cache["reference"]
     yours, why = report.picture, report.why
     if yours is not None and (yours.width, yours.height) != (reference.width, reference.height):
         yours, why = None, "the picture your functions drew has the wrong size"
     over = int(differing(reference, yours).sum()) if yours is not None else -1
-    name = lesson.check_scene.split("/")[-1]
+    name = lesson.check[0].split("/")[-1] if len(lesson.check) == 1 else f"lesson {lesson.number}'s checks"
     captions = (f"reference: {name}", "yours" if yours is not None else "yours: not drawn",
                 f"difference: {over} px" if yours is not None else "difference",
                 "steps: your march" if "march" in report.yours else "steps: the project's march")
     out.mkdir(parents=True, exist_ok=True)
-    written = write_pixels(panel(reference, yours, scene.render.max_steps, captions), out / "check.png",
+    written = write_pixels(panel(reference, yours, scenes[0].render.max_steps, captions), out / "check.png",
                            ("R", "G", "B"))
     w, h = size
     print(f"  picture: {written} (above: the reference | yours; below: the difference | the steps)")

@@ -105,7 +105,7 @@ def main(argv: list[str]) -> None:
         signal.signal(number, signal.SIG_DFL)
     from .exercises import EXERCISES
     from .grading import collect
-    from .lessons import LESSONS, ExerciseError, check_scene, load_exercise, project_functions
+    from .lessons import LESSONS, ExerciseError, load_exercise, project_functions
 
     limit_memory()
     capture = Capture(send)
@@ -144,24 +144,25 @@ def main(argv: list[str]) -> None:
     if "draw" not in command:
         return
     send({"drawing": True})
-    send(draw(LESSONS[lesson - 1], module, path, tuple(command["draw"]), frozenset(command["crashed"]), capture,
-              check_scene))
+    send(draw(LESSONS[lesson - 1], module, path, tuple(command["draw"]), frozenset(command["crashed"]), capture))
 
 
-def draw(lesson, module, path: Path, size: tuple[int, int], crashed: frozenset[str], capture, check_scene) -> dict:
-    """The check scene drawn with the learner's functions: the picture, or why there is none."""
-    from ..render import render
+def draw(lesson, module, path: Path, size: tuple[int, int], crashed: frozenset[str], capture) -> dict:
+    """The check scenes drawn with the learner's functions: the picture, or why there is none."""
     from . import wire
     from .grading import message
     from .guard import WrongReturn, learner_line
+    from .lessons import check_picture, check_scenes
     from .mine import assemble
 
-    scene = check_scene(lesson, size)
-    made = assemble(module, scene, lesson.number, crashed)
-    said = {"yours": made.yours, "project": made.project}
+    scenes = check_scenes(lesson, size)
+    made = {id(scene): assemble(module, scene, lesson.number, crashed) for scene in scenes}
+    yours = list(dict.fromkeys(name for m in made.values() for name in m.yours))
+    project = [name for name in dict.fromkeys(name for m in made.values() for name in m.project) if name not in yours]
+    said = {"yours": yours, "project": project}
     capture.begin()
     try:
-        frame = render(scene, parts=made.parts)
+        frame = check_picture(scenes, size, lambda scene: made[id(scene)].parts)
     except NotImplementedError:
         return {**said, "not_drawn": "not until your functions are written"}
     except WrongReturn as err:

@@ -44,6 +44,9 @@ class Mistake:
     name: str
     function: Callable
     diagnosis: str
+    invisible: str = ""
+    """Why this mistake cannot change the check picture ("": it does, and a test shows it);
+    the lesson's README lists it as caught by the cases, invisible in the picture."""
 
 
 @dataclass(frozen=True)

@@ -12,14 +12,14 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 from types import ModuleType
 
 from ..image import frame_array, srgb_encode, write_pixels
 from ..paths import ROOT
-from ..render import Parts, render
+from ..render import CHANNELS, Frame, Parts, render
 from ..scene import Scene, load_scene
 from .exercises import EXERCISES
 from .grading import Verdict, grade
@@ -33,7 +33,10 @@ class Lesson:
     title: str
     french: str
     """The seed's own title for it; "" for a lesson beyond the seed."""
-    check_scene: str
+    check: tuple[str, ...]
+    """The scenes (under scenes/, most in scenes/checks/) that ``--check`` draws with the learner's functions, side by
+    side: together they use every function the lesson grades, so that a mistake that changes
+    an answer changes the picture (the lesson's README lists the few that cannot)."""
     cover: str = ""
     """The scene whose picture stands for the lesson in the workbook's index; "": its first."""
 
@@ -57,14 +60,15 @@ class Lesson:
 
 
 LESSONS = [
-    Lesson(1, "01_marcher", "The bare marcher", "Algorithme Ray Marching", "lesson1/sphere_mask"),
-    Lesson(2, "02_sdf", "Signed distance functions", "SDF", "lesson2/primitives"),
+    Lesson(1, "01_marcher", "The bare marcher", "Algorithme Ray Marching", ("checks/lesson1",)),
+    Lesson(2, "02_sdf", "Signed distance functions", "SDF", ("checks/lesson2",)),
     Lesson(3, "03_light_and_shadow", "Normals, lighting and shadows", "Effet 3D et gestion des ombres",
-           "lesson3/shadows"),
-    Lesson(4, "04_reflection", "Reflection", "Réflexion", "lesson4/mirrors"),
+           ("checks/lesson3_hard", "checks/lesson3_soft")),
+    Lesson(4, "04_reflection", "Reflection", "Réflexion", ("lesson4/mirrors",)),
     Lesson(5, "05_csg", "Union, intersection, difference", "Union, intersection, différence",
-           "lesson5/sphere_difference_cube", cover="sphere_union_cube"),
-    Lesson(6, "06_beyond_the_seed", "Beyond the seed", "", "lesson6/workshop", cover="workshop"),
+           ("checks/lesson5_sharp", "checks/lesson5_smooth"), cover="sphere_union_cube"),
+    Lesson(6, "06_beyond_the_seed", "Beyond the seed", "", ("checks/lesson6_shapes", "checks/lesson6_aa"),
+           cover="workshop"),
 ]
 
 
@@ -160,8 +164,38 @@ def with_dependency_notes(verdicts: list[Verdict]) -> list[Verdict]:
     return verdicts
 
 
-def check_scene(lesson: Lesson, size: tuple[int, int]) -> Scene:
-    return load_scene(ROOT / "scenes" / f"{lesson.check_scene}.toml").with_render(width=size[0], height=size[1])
+def check_scenes(lesson: Lesson, size: tuple[int, int]) -> list[Scene]:
+    """The lesson's check scenes, each at its cell of the check picture: the whole ``size``
+    for one scene, a quarter of it (a 2 x 2 grid) for two to four."""
+    w, h = size if len(lesson.check) == 1 else (max(1, size[0] // 2), max(1, size[1] // 2))
+    return [load_scene(ROOT / "scenes" / f"{name}.toml").with_render(width=w, height=h)
+            for name in lesson.check]
+
+
+def check_picture(scenes: list[Scene], size: tuple[int, int], parts: Callable[[Scene], Parts] | None = None):
+    """The check scenes rendered (with ``parts(scene)``, or the reference's) into one frame
+    of ``size``: one scene fills it, more sit in a 2 x 2 grid (mosaic), the rest black."""
+    frames = [render(scene, workers=1) if parts is None else render(scene, parts=parts(scene)) for scene in scenes]
+    return frames[0] if len(frames) == 1 else mosaic(frames, size)
+
+
+def mosaic(frames: list[Frame], size: tuple[int, int]) -> Frame:
+    """Up to four frames of a quarter of ``size`` each, in a 2 x 2 grid, left to right, top to
+    bottom; two frames sit side by side in the middle row."""
+    from array import array
+
+    width, height = size
+    n = len(CHANNELS)
+    data = array("d", bytes(8 * n * width * height))
+    for k, frame in enumerate(frames):
+        x0, y0 = (k % 2) * (width // 2), (k // 2) * (height // 2) if len(frames) > 2 else height // 4
+        for j in range(frame.height):
+            row = (y0 + j) * width + x0
+            data[n * row: n * (row + frame.width)] = frame.data[n * j * frame.width: n * (j + 1) * frame.width]
+    for k in range(width * height):  # an empty cell: no hit, so Z is +inf there
+        if data[k * n + 3] == 0.0:
+            data[k * n + 4] = math.inf
+    return Frame(width, height, data)
 
 
 # --- the "What goes wrong" pictures ---------------------------------------------------

@@ -278,19 +278,21 @@ def _talk(child: Child, lesson, path: Path, size, remaining: list[str], outcomes
         child.kill()
         return _stopped(phase, current, output, remaining, outcomes, report, path, lambda name: too_long(name),
                         f"drawing with your functions took over {4 * limit:g} s (stopped)",
-                        f"{path}: loading it did not finish within {limit:g} s (a loop at the top level of the file?)")
+                        f"{path}: loading it did not finish within {limit:g} s (a loop at the top level of the file?)",
+                        child.stray)
     except Ended:
         how = child.how_it_ended()
         return _stopped(phase, current, output, remaining, outcomes, report, path,
                         lambda name: f"{name} ended the grader's process ({how})",
                         f"drawing with your functions ended the grader's process ({how})",
-                        f"{path}: loading it ended the grader's process ({how})")
+                        f"{path}: loading it ended the grader's process ({how})", child.stray)
 
 
-def _stopped(phase, current, output, remaining, outcomes, report, path, at_call, at_picture: str, at_load: str):
+def _stopped(phase, current, output, remaining, outcomes, report, path, at_call, at_picture: str, at_load: str,
+             child_stray: list[str]):
     """The child was stopped, or died: say so where it was, keep what it printed there."""
-    if phase == "start":
-        raise ExerciseError(f"{path}: the grader's process did not start")
+    if phase == "start":  # the grader's own failure, not the learner's: its last words say why
+        raise RuntimeError(f"the grader's process did not start: {' / '.join(child_stray[-2:]) or 'no message'}")
     if phase == "load":
         raise ExerciseError(at_load)
     if phase == "drawing":

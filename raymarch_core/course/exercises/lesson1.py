@@ -215,19 +215,24 @@ def _loop(steps=lambda n: n, step=1.0, hit=lambda d, eps: d < eps, miss_t=lambda
     return loop
 
 
+MISS = "a miss is drawn in the background colour, with Z = +inf, whatever t the march returns"
+"""Why the t of a miss cannot show in a picture."""
+
 MARCH_MISTAKES = (
     Mistake("range(max_steps - 1)", _loop(steps=lambda n: n - 1),
             "your loop stops one step early: range(max_steps - 1) calls the SDF max_steps - 1 times; "
             "range(max_steps) gives the ray its whole budget."),
     Mistake("miss returns max_distance", _loop(miss_t=lambda t, far: far),
             "on a miss your march returns max_distance; return the t the ray actually reached (the seed's "
-            "`return end` throws away how far it went, which the depth and steps images need)."),
+            "`return end` throws away how far it went, which the depth and steps images need).",
+            invisible=MISS),
     Mistake("the seed's return end", _loop(miss_t=lambda t, far: far, out_of_steps_t=lambda t, far: far),
             "your march returns max_distance both on a miss and when the steps run out, as the seed's slide "
             "does (`return end`): return the t the ray reached, which the depth and steps images need, and "
-            "which tells how far a ray that ran out of steps got."),
+            "which tells how far a ray that ran out of steps got.", invisible=MISS),
     Mistake("miss returns 0", _loop(miss_t=lambda t, far: 0.0),
-            "on a miss your march returns t = 0; return the t the ray reached when it passed max_distance."),
+            "on a miss your march returns t = 0; return the t the ray reached when it passed max_distance.",
+            invisible=MISS),
     Mistake("no max_distance test", _loop(far_test=False),
             "your ray never gives up at max_distance: after t = t + d, stop with a miss once t >= max_distance, "
             "instead of marching on until the steps run out."),
@@ -238,7 +243,8 @@ MARCH_MISTAKES = (
             "the hit test is turned round: the ray has hit when the distance is small, d < epsilon."),
     Mistake("abs(d) < epsilon", _loop(hit=lambda d, eps: abs(d) < eps),
             "a ray that starts inside the surface (d < 0) must count as a hit: test d < epsilon, not "
-            "abs(d) < epsilon, or it steps backwards."),
+            "abs(d) < epsilon, or it steps backwards.",
+            invisible="only a ray that starts inside a surface has d < 0, and no camera of the check does"),
     Mistake("overstepping", _loop(step=2.0),
             "your ray steps further than d: only the sphere of radius d around the point is known to be empty, "
             "so a longer step can jump through a surface."),

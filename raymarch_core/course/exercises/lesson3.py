@@ -87,7 +87,9 @@ NORMAL = Exercise(
 UP = (0.0, 1.0, 0.0)
 LAMBERT_MISTAKES = (
     Mistake("no clamp", lambda n, l: dot(n, l),
-            "a light behind the surface (n . l < 0) must add nothing, not darken it: clamp with max(n . l, 0)."),
+            "a light behind the surface (n . l < 0) must add nothing, not darken it: clamp with max(n . l, 0).",
+            invisible="the renderer skips a light whose n . l is 0 or less, so the unclamped value never reaches "
+                      "a pixel"),
     Mistake("abs", lambda n, l: abs(dot(n, l)),
             "abs(n . l) lights the surface from behind too: a light behind the surface adds nothing, "
             "max(n . l, 0)."),
@@ -139,7 +141,8 @@ BLINN_MISTAKES = (
             "comes out too bright."),
     Mistake("no clamp", _highlight(clamp=False),
             "clamp n . h at 0 before the power: where the half vector faces away from the normal there is no "
-            "highlight (and an odd power of a negative number is negative)."),
+            "highlight (and an odd power of a negative number is negative).",
+            invisible="n . h < 0 needs a surface facing away from the eye as well as lit, and no ray sees one"),
     Mistake("Phong's r . v", _phong,
             "that is Phong's highlight, with the light's mirror direction r . v; Blinn-Phong uses the half "
             "vector h = normalize(l + v) and n . h."),

@@ -110,7 +110,9 @@ ROUND = Exercise(
                 "point is r nearer to it, d - r."),
         Mistake("abs(d) - r", lambda d, r: abs(d) - r,
                 "abs makes a shell (that is the onion): the inside of a rounded shape stays inside, so keep the "
-                "sign, d - r."),
+                "sign, d - r.",
+                invisible="abs(d) - r differs from d - r only deeper than r inside the child, where no ray, "
+                          "normal or occlusion sample goes"),
         Mistake("d * r", lambda d, r: d * r,
                 "multiplying scales the distance without moving the surface: round moves the zero set out by r, "
                 "d - r."),
