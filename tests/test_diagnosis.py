@@ -493,6 +493,37 @@ def sub_pixels(n):
 ]
 
 
+# Written by hand after the grader issue (#24): a shadow ray marched the wrong way, with the offset right.
+WRONG += [
+    (3, """
+def hard_shadow(sdf, p, n, l, t_max, delta, max_steps):
+    o = tuple(p[k] + delta * n[k] for k in range(3))
+    t = delta
+    for _ in range(max_steps):
+        if t >= t_max:
+            return 1.0
+        d = sdf(tuple(o[k] - t * l[k] for k in range(3)))
+        if d < delta / 4:
+            return 0.0
+        t += d
+    return 1.0
+""", "marched away from the light"),
+    (3, """
+def hard_shadow(sdf, p, n, l, t_max, delta, max_steps):
+    start = [p[0] + n[0] * delta, p[1] + n[1] * delta, p[2] + n[2] * delta]
+    t = delta
+    while t < t_max and max_steps > 0:
+        max_steps -= 1
+        q = [start[0] - l[0] * t, start[1] - l[1] * t, start[2] - l[2] * t]
+        d = sdf(q)
+        if d < delta / 4:
+            return 0.0
+        t = t + d
+    return 1.0
+""", "marched away from the light"),
+]
+
+
 def _name(code: str) -> str:
     return code.split("def ", 1)[1].split("(", 1)[0]
 
@@ -509,8 +540,9 @@ def test_a_learners_wrong_answer_gets_its_own_diagnosis(lesson, code, mistake, t
     assert verdicts[name].diagnosis == expected.diagnosis, [line.text for line in verdicts[name].lines]
     users = {ex.name for ex in EXERCISES[lesson] if name in ex.uses}
     assert all(v.passed for n, v in verdicts.items() if n != name and n not in users)
-    for user in users:  # follow_mirrors calls reflect: it says so
-        assert verdicts[user].passed or verdicts[user].diagnosis.startswith(f"{user} calls your {name}")
+    for user in users:  # follow_mirrors calls reflect: graded with the project's reflect, and it says so
+        assert verdicts[user].passed, verdicts[user].lines
+        assert f"{user} was graded with the project's {name}, since yours failed above" in verdicts[user].note
     assert any(not line.passed for line in verdicts[name].lines)
 
 

@@ -247,9 +247,8 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
             lines.append(printed(Line(True, call.where), [outcome]))
         elif not right:
             shown = exercise.points_name + ", at " + exercise.show(call.args) if call.point else call.where
-            lines.append(printed(Line(False, f"{shown}: yours gave {exercise.tell(outcome.returned, compared)}, "
-                                             f"the reference {exercise.tell(expected_returned, expected)}"),
-                                 [*quiet, outcome]))
+            said = yours_and_reference(exercise, outcome.returned, compared, expected_returned, expected)
+            lines.append(printed(Line(False, f"{shown}: {said}"), [*quiet, outcome]))
             first_wrong = first_wrong or (call.where, outcome.returned, compared, expected)
             if call.point:
                 point_wrong = True
@@ -266,10 +265,38 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
         return Verdict(exercise, False, "FAILED", lines, diagnosis=mistake.diagnosis)
     case_name, returned, compared, expected = first_wrong
     return Verdict(exercise, False, "FAILED", lines,
-                   diagnosis=f"This is not a mistake the grader knows: at \"{case_name}\" it expected "
-                             f"{exercise.tell(None, expected) if exercise.say else fmt(expected)}, and "
-                             f"{name} gave {exercise.tell(returned, compared)}.",
+                   diagnosis=unknown_mistake(exercise, case_name, returned, compared, expected),
                    hint=exercise.idea)
+
+
+def unknown_mistake(exercise: Exercise, case_name: str, returned, compared, expected) -> str:
+    wanted = exercise.tell(None, expected) if exercise.say else fmt(expected)
+    gave = exercise.tell(returned, compared)
+    gap = largest_difference(compared, expected) if wanted == gave else 0.0
+    return (f"This is not a mistake the grader knows: at \"{case_name}\" it expected {wanted}, and "
+            f"{exercise.name} gave {gave}" + (f", {gap:.3g} away" if gap else "") + ".")
+
+
+def yours_and_reference(exercise: Exercise, returned, compared, expected_returned, expected) -> str:
+    """"yours gave X, the reference Y"; where X and Y read the same at the digits shown, how
+    far apart they are, since the grader's tolerance is finer than those digits."""
+    yours, reference = exercise.tell(returned, compared), exercise.tell(expected_returned, expected)
+    text = f"yours gave {yours}, the reference {reference}"
+    if yours == reference:
+        gap = largest_difference(compared, expected)
+        text += f" (they differ by {gap:.3g}, below the digits shown)" if gap else " (they differ in kind)"
+    return text
+
+
+def largest_difference(a, b) -> float:
+    """The largest |a - b| over the numbers of two values of the same shape (0 if none differ)."""
+    if isinstance(a, tuple | list) and isinstance(b, tuple | list):
+        return max((largest_difference(x, y) for x, y in zip(a, b, strict=False)), default=0.0)
+    try:
+        gap = abs(float(a) - float(b))
+    except (TypeError, ValueError, OverflowError):
+        return 0.0
+    return gap if gap == gap else 0.0
 
 
 def printed(line: Line, outcomes: list[Outcome], shown: int = 20) -> Line:

@@ -223,6 +223,9 @@ HARD_MISTAKES = (
             "start at o = p + delta n, at t = delta, and march toward the light, along +l."),
     Mistake("no t_max", _shadow_march(far_test=False),
             "stop at t_max, where the light is: a surface beyond a point light does not shadow it."),
+    Mistake("marched away from the light", _shadow_march(toward=-1.0),
+            "your shadow ray goes away from the light: l points from p toward the light, so march along +l, "
+            "o + t l (the offset is right)."),
     Mistake("out of steps is a shadow", _shadow_march(out_of_steps=0.0),
             "a shadow ray that runs out of steps found nothing in the way: it is lit (1)."),
     Mistake("hit when d < 0", _shadow_march(hit=lambda d, delta: d < 0.0),
@@ -237,6 +240,8 @@ SHADOW_CASES = (
     Case("a point light between p and the sphere: lit", (WORLD, FLOOR, UP, UP, 0.3, DELTA, 128)),
     Case("the step budget runs out before the sphere: lit", (WORLD, FLOOR, UP, UP, 100.0, DELTA, 5)),
     Case("a point a hair below the floor: no shadow acne", (WORLD, (2.0, -1e-5, 0.0), UP, UP, 100.0, DELTA, 128)),
+    Case("a light below the floor: the floor is in the way", (WORLD, (2.0, 0.0, 0.0), UP, (0.0, -1.0, 0.0), 100.0,
+                                                                DELTA, 128)),
 )
 
 
