@@ -38,12 +38,15 @@ def timed(command: list[str], root: Path, cwd: Path) -> float:
     return seconds
 
 
-def check_time(root: Path, lesson: int, runs: int, scratch: Path) -> float:
+def check_time(root: Path, lesson: int, runs: int, scratch: Path) -> tuple[float, float]:
+    """(the first check, into an empty output folder; the median of ``runs`` more): the
+    reference's picture is cached in the output folder after the first."""
     answer = scratch / f"answer{lesson}.py"
     shutil.copy(root / "lessons" / FOLDERS[lesson - 1] / "solution.py", answer)
-    command = [sys.executable, "-m", "raymarch_core", "lesson", str(lesson), "--check", str(answer), "-o",
-               str(scratch / "out")]
-    return statistics.median(timed(command, root, root) for _ in range(runs))
+    out = scratch / f"out-{root.name}-{lesson}"
+    command = [sys.executable, "-m", "raymarch_core", "lesson", str(lesson), "--check", str(answer), "-o", str(out)]
+    first = timed(command, root, root)
+    return first, statistics.median(timed(command, root, root) for _ in range(runs))
 
 
 def child_start(runs: int = 5) -> float:
@@ -107,12 +110,13 @@ def main() -> None:
         if args.before:
             subprocess.run(["git", "worktree", "remove", "--force", str(scratch / "before")], cwd=ROOT, check=False)
     print(f"Machine: {machine()}")
-    print(f"`raymarch lesson N --check` on the lesson's solution, default --size, cold process, median of "
-          f"{args.runs}:\n")
-    print("| lesson | " + " | ".join(f"{name}, s" for name in rows) + " |")
-    print("|---|" + "---:|" * len(rows))
+    print(f"`raymarch lesson N --check` on the lesson's solution, default --size, a cold process each: "
+          f"the first check (an empty output folder), then the median of {args.runs} more:\n")
+    print("| lesson | " + " | ".join(f"{name}: first, s | {name}: again, s" for name in rows) + " |")
+    print("|---|" + "---:|---:|" * len(rows))
     for n in range(1, 7):
-        print(f"| {n} | " + " | ".join(f"{times[n - 1]:.1f}" for times in rows.values()) + " |")
+        print(f"| {n} | " + " | ".join(f"{times[n - 1][0]:.1f} | {times[n - 1][1]:.1f}" for times in rows.values())
+              + " |")
     print(f"\nthe grader's child process, from spawn to its first message: {child_start():.2f} s (median of 5)")
     if not args.no_marcher:
         print(f"`python mymarcher.py 160x120` (the six solutions), every lesson scene: {marcher_time(scratch):.1f} s")

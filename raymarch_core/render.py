@@ -310,10 +310,13 @@ def tiles(height: int, workers: int) -> list[tuple[int, int]]:
 
 
 def render(scene: Scene, workers: int | None = None, progress: Callable[[int, int], None] | None = None,
-           parts: Parts = REFERENCE) -> Frame:
+           parts: Parts = REFERENCE, fork: bool = False) -> Frame:
     """Render every pixel; the same bits whatever ``workers`` is (default: all cores).
-    Other ``parts`` than the reference's render in this process."""
-    if parts is not REFERENCE:
+    Other ``parts`` than the reference's render in this process, or, with ``fork``, in
+    this process and forked copies of it (which inherit the parts: a learner's functions
+    cannot be sent to a worker), where the system can fork."""
+    forked = fork and parts is not REFERENCE and hasattr(os, "fork")
+    if parts is not REFERENCE and not forked:
         workers = 1
     width, height = scene.render.width, scene.render.height
     workers = workers or os.cpu_count() or 1
@@ -321,7 +324,8 @@ def render(scene: Scene, workers: int | None = None, progress: Callable[[int, in
     done: dict[int, array] = {}
     finished = 0
     per_pixel = len(CHANNELS) + (scene.render.samples > 1)  # and the coverage, with anti-aliasing
-    for start, data in _run_bands(scene, bands, workers, parts):
+    run = _forked_bands if forked and workers > 1 else _run_bands
+    for start, data in run(scene, bands, workers, parts):
         done[start] = data
         finished += len(data) // per_pixel
         if progress:
@@ -345,6 +349,53 @@ def _run_bands(scene: Scene, bands: list[tuple[int, int]], workers: int,
         yield from map(_render_rows, bands)
         return
     yield from _pool(scene, bands, min(workers, len(bands)))
+
+
+def _forked_bands(scene: Scene, bands: list[tuple[int, int]], workers: int,
+                  parts: Parts) -> Iterator[tuple[int, array]]:
+    """The bands shared among this process and ``workers - 1`` forked copies, every
+    ``workers``-th band each.  A copy that fails leaves its bands to this process, which then
+    raises the same error where it can be read (the grader names the learner's line)."""
+    import tempfile
+
+    _start_worker(scene, parts)
+    children = []
+    for k in range(1, workers):
+        out = tempfile.TemporaryFile()  # noqa: SIM115 - read and closed below; a pipe would make the copy wait
+        pid = os.fork()
+        if pid == 0:  # the copy: its bands, as (start, length, doubles), then exit
+            code = 0
+            try:
+                for start, data in map(_render_rows, bands[k::workers]):
+                    out.write(array("q", (start, len(data))).tobytes() + data.tobytes())
+                out.flush()
+            except BaseException:  # reported by redoing the band in this process
+                code = 1
+            os._exit(code)
+        children.append((pid, out, bands[k::workers]))
+    try:
+        yield from map(_render_rows, bands[0::workers])
+    except BaseException:  # this process's bands failed: the copies' work is not wanted
+        for pid, out, _ in children:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            out.close()
+        raise
+    for pid, out, mine in children:
+        _, status = os.waitpid(pid, 0)
+        out.seek(0)
+        received = out.read()
+        out.close()
+        got = {}
+        at = 0
+        while at + 16 <= len(received):
+            start, length = array("q", received[at:at + 16])
+            at += 16
+            got[start] = array("d", received[at:at + 8 * length])
+            at += 8 * length
+        for band in mine:
+            yield (band[0], got[band[0]]) if band[0] in got and status == 0 else _render_rows(band)
 
 
 # --- the worker processes ------------------------------------------------------------

@@ -603,7 +603,7 @@ def estimate_normal(sdf, p, h):
         e[axis] = h
         g.append(sdf([p[k] + e[k] for k in range(3)]) - sdf([p[k] - e[k] for k in range(3)]))
     n = math.sqrt(sum(c * c for c in g))
-    return [c / n for c in g]
+    return [c / n for c in g] if n else [0.0, 0.0, 0.0]
 """),
     (3, """
 def lambert(n, l):

@@ -3,6 +3,9 @@ the reference's, stubs say "not written yet", bad files exit 2, wrong answers sh
 
 from __future__ import annotations
 
+import ast
+import re
+
 import pytest
 from conftest import ROOT
 from learner import replace_function, solution, write
@@ -104,3 +107,38 @@ def test_sphere_difference_cube_is_the_cube_with_the_sphere_carved_out():
     assert f(0.85, 0.85, 0.85) < 0.0  # the cube's corners stay
     text = (ROOT / "lessons" / "05_csg" / "README.md").read_text()
     assert "the cube with the sphere carved out" in text
+
+
+EXCERPT = re.compile(r"<!-- excerpt: (\S+) ([\w.]+) -->\n```python\n(.*?)```\n<!-- /excerpt -->\n(\n?> .*)?", re.S)
+
+
+def _returned_arity(function: ast.FunctionDef) -> set[int]:
+    """The lengths of the tuples its return statements return (1 for anything else)."""
+    return {len(node.value.elts) if isinstance(node.value, ast.Tuple) else 1
+            for node in ast.walk(function) if isinstance(node, ast.Return) and node.value is not None}
+
+
+@pytest.mark.parametrize("lesson", LESSONS, ids=[lesson.folder for lesson in LESSONS])
+def test_the_code_a_readme_shows_for_an_exercise_has_its_signature_or_says_why_not(lesson):
+    """The project's function shown for one the learner writes takes the exercise's arguments and
+    returns as many values, or a one-line note right below it says how and why it differs."""
+    text = (lesson.path / "README.md").read_text()
+    exercises = {ex.name: ex for ex in EXERCISES[lesson.number]}
+    for match in EXCERPT.finditer(text):
+        name = match.group(2).split(".")[-1]
+        if name not in exercises:
+            continue
+        ex = exercises[name]
+        tree = ast.parse(match.group(3))
+        function = next(n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef) and n.name == name)
+        arguments = f"{name}({', '.join(a.arg for a in function.args.args)})"
+        value = ex.run(ex.reference, ex.cases[0].args)[0]
+        wanted = len(value) if isinstance(value, tuple) else 1
+        same = arguments == ex.signature and _returned_arity(function) <= {wanted}
+        note = (match.group(4) or "").strip()
+        if same:
+            assert not note.startswith(f"> **Your `{name}`"), (lesson.folder, name, "a note for nothing")
+        else:
+            assert note.startswith(f"> **Your `{name}`"), (
+                lesson.folder, f"{arguments} returning {sorted(_returned_arity(function))} values is not the "
+                f"exercise's {ex.signature} returning {wanted}: say so in a line `> **Your `{name}`** ...` below it")

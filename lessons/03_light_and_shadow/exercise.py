@@ -8,7 +8,8 @@ import math  # noqa: F401 - you will want math.sqrt
 
 
 def estimate_normal(sdf, p, h):
-    """The unit normal at p: the normalised central-difference gradient of sdf, step h."""
+    """The unit normal at p: the normalised central-difference gradient of sdf, step h;
+    (0, 0, 0) where that gradient is zero (at the centre of a sphere, say)."""
     raise NotImplementedError
 
 

@@ -119,7 +119,10 @@ def grade_once(lesson, path: Path, out: Path, size: tuple[int, int], cache: dict
     printed and then the verdicts, draw the panel: 0 when everything passed."""
     from ..course.sandbox import check as sandboxed
 
+    early = reference_beside(lesson, out, size, cache if cache is not None else {})
     report = sandboxed(lesson, path, size)
+    if early is not None:
+        early.join()
     print(f"lesson {lesson.number}: grading {path}")
     shown(report.loading_output, report.loading_more, "    your file printed while loading")
     for v in report.verdicts:
@@ -142,6 +145,22 @@ def grade_once(lesson, path: Path, out: Path, size: tuple[int, int], cache: dict
                                                                      "the reference's yet"))
     sys.stdout.flush()
     return 0 if passed == len(report.verdicts) and picture_ok else FAILED
+
+
+def reference_beside(lesson, out: Path, size: tuple[int, int], cache: dict):
+    """The reference's picture started in a process of its own while the learner's code is
+    graded (the machine's other core), unless it is cached; the process to wait for, or None."""
+    import multiprocessing
+    import os
+
+    from ..course.lessons import reference_picture
+
+    if "reference" in cache or not hasattr(os, "fork") or (os.cpu_count() or 1) < 2:
+        return None
+    process = multiprocessing.get_context("fork").Process(target=reference_picture, args=(lesson, size, out),
+                                                          daemon=True)
+    process.start()
+    return process
 
 
 def shown(lines, more: int, heading: str) -> None:
@@ -168,13 +187,13 @@ def draw(lesson, report, out: Path, size: tuple[int, int], cache: dict,
     """The check panel: the lesson's scene drawn with the learner's functions (in the
     grader's child process) beside the reference's; those that crashed when graded are left
     out.  False when the learner's picture differs, could not be drawn, or left a function out."""
-    from ..course.lessons import check_picture, check_scenes
+    from ..course.lessons import check_scenes, reference_picture
     from ..course.panel import differing, panel
     from ..image import write_pixels
 
     scenes = check_scenes(lesson, size)
     if "reference" not in cache:
-        cache["reference"] = check_picture(scenes, size)
+        cache["reference"] = reference_picture(lesson, size, out)
     reference = cache["reference"]
     yours, why = report.picture, report.why
     if yours is not None and (yours.width, yours.height) != (reference.width, reference.height):

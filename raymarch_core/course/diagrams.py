@@ -94,19 +94,21 @@ def unbounding_circles(path: Path) -> Path:
     n = math.hypot(*d)
     d = tuple(c / n for c in d)
     t_hit, steps, _ = march(f, eye, d, 64, 1e-3, 20.0)
-    t = 0.0
+    t, tiny = 0.0, 0
     for _ in range(steps):
         p = (eye[0] + t * d[0], eye[1] + t * d[1])
         r = f(p[0], p[1], 0.0)
         ax.add_patch(plt.Circle(p, r, fill=False, color="#333", linewidth=0.8))
         ax.plot(*p, "o", color="#d62", markersize=3)
+        tiny += r < 0.03  # smaller than a dot at this scale
         t += r
     ax.annotate("", xy=(eye[0] + t_hit * d[0], eye[1] + t_hit * d[1]), xytext=eye[:2],
                 arrowprops={"arrowstyle": "->", "color": "#d62"})
     ax.set_xlim(xs[0], xs[-1])
     ax.set_ylim(ys[0], ys[-1])
-    ax.set_title(f"march.march along one ray: {steps} steps, each as long as the distance f(p) to the nearest "
-                 "surface (the circle)", fontsize=8)
+    seen = f"; the last {tiny} too small to see" if tiny else ""
+    ax.set_title(f"One ray, marched: {steps} steps, each as long as the distance f(p)\nto the nearest surface "
+                 f"(its circle{seen})", fontsize=9)
     return _save(fig, path)
 
 

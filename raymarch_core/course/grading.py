@@ -74,6 +74,9 @@ class Exercise:
     """(returned, compared) -> the value as the verdict shows it; None: the returned value."""
     uses: tuple[str, ...] = ()
     """The learner's other functions this one calls (follow_mirrors calls reflect)."""
+    sdf_calls: Callable[[object], int] | None = None
+    """compared -> how many times the function called the SDF (the march counts them), for
+    the note on a function far slower than the reference."""
 
     def run(self, function: Callable, args: tuple) -> tuple[object, object]:
         if self.observe is not None:
@@ -225,6 +228,9 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
     points, point_wrong = 0, False
     quiet: list[Outcome] = []
     """The points that passed: their output goes under the points' line."""
+    reference_seconds = 0.0
+    most_calls: tuple[float, str, int, int] | None = None
+    """(ratio, where, the learner's SDF calls, the reference's) where the ratio is largest."""
     for k, call in enumerate(calls(exercise)):
         if k >= len(outcomes):
             reason = ended or "the grader's process stopped before it (its output ends here)"
@@ -233,7 +239,9 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
         outcome = outcomes[k]
         if outcome.not_written:
             return Verdict(exercise, False, "not written yet (it raises NotImplementedError)")
+        started = time.perf_counter()
         expected_returned, expected = exercise.run(exercise.reference, call.args)
+        reference_seconds += time.perf_counter() - started
         try:
             compared = shaped(outcome.compared, expected, name) if not outcome.failure else None
         except WrongReturn as err:
@@ -242,6 +250,11 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
             lines.append(printed(Line(False, f"{call.where}: {outcome.failure}"), [*quiet, outcome]))
             return Verdict(exercise, False, "FAILED", lines, crashed=True)
         tried.append((call.args, compared))
+        if exercise.sdf_calls is not None:
+            mine, theirs = exercise.sdf_calls(compared), exercise.sdf_calls(expected)
+            ratio = mine / max(theirs, 1)
+            if most_calls is None or ratio > most_calls[0]:
+                most_calls = (ratio, call.where, mine, theirs)
         right = close(compared, expected, exercise.tolerance)
         if right and not call.point:
             lines.append(printed(Line(True, call.where), [outcome]))
@@ -258,15 +271,34 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
             quiet.append(outcome)
     if exercise.points_name and not point_wrong:
         lines.append(printed(Line(True, f"{points} {exercise.points_name}"), quiet))
+    note = slow(name, sum(o.seconds for o in outcomes), reference_seconds, most_calls)
     if first_wrong is None:
-        return Verdict(exercise, True, "ok", lines)
+        return Verdict(exercise, True, "ok", lines, note=note)
     mistake = diagnose(exercise, tried)
     if mistake is not None:
-        return Verdict(exercise, False, "FAILED", lines, diagnosis=mistake.diagnosis)
+        return Verdict(exercise, False, "FAILED", lines, diagnosis=mistake.diagnosis, note=note)
     case_name, returned, compared, expected = first_wrong
     return Verdict(exercise, False, "FAILED", lines,
                    diagnosis=unknown_mistake(exercise, case_name, returned, compared, expected),
-                   hint=exercise.idea)
+                   hint=exercise.idea, note=note)
+
+
+SLOW_CALLS = 10.0
+"""A function that calls the SDF this many times as often as the reference, at some case, is slow."""
+SLOW_SECONDS = 1.0
+"""... or whose calls take this long in all, where the reference's take a tenth of it."""
+
+
+def slow(name: str, seconds: float, reference_seconds: float, most_calls) -> str:
+    """A note (never a failure by itself) on a function far slower than the reference."""
+    if most_calls is not None and most_calls[0] >= SLOW_CALLS:
+        _, where, mine, theirs = most_calls
+        return (f"your {name} is slow: at \"{where}\" it called the SDF {mine} times, where the reference "
+                f"calls it {theirs} times (a fixed small step, or the SDF called again for the same point?).")
+    if seconds > SLOW_SECONDS and seconds > 10.0 * reference_seconds:
+        return (f"your {name} is slow: its calls took {seconds:.1f} s in all, the reference's "
+                f"{reference_seconds:.2f} s.")
+    return ""
 
 
 def unknown_mistake(exercise: Exercise, case_name: str, returned, compared, expected) -> str:

@@ -159,8 +159,8 @@ def with_dependency_notes(verdicts: list[Verdict]) -> list[Verdict]:
         before = [name for name in v.exercise.uses if name in failed]
         if before:
             names = ", ".join(before)
-            v.note = (f"{v.exercise.name} was graded with the project's {names}, since yours failed above; the "
-                      f"picture uses yours.")
+            v.note = " ".join(filter(None, [f"{v.exercise.name} was graded with the project's {names}, since yours "
+                                                 "failed above; the picture uses yours.", v.note]))
     return verdicts
 
 
@@ -175,8 +175,37 @@ def check_scenes(lesson: Lesson, size: tuple[int, int]) -> list[Scene]:
 def check_picture(scenes: list[Scene], size: tuple[int, int], parts: Callable[[Scene], Parts] | None = None):
     """The check scenes rendered (with ``parts(scene)``, or the reference's) into one frame
     of ``size``: one scene fills it, more sit in a 2 x 2 grid (mosaic), the rest black."""
-    frames = [render(scene, workers=1) if parts is None else render(scene, parts=parts(scene)) for scene in scenes]
+    frames = [render(scene, workers=1) if parts is None else render(scene, parts=parts(scene), fork=True)
+              for scene in scenes]
     return frames[0] if len(frames) == 1 else mosaic(frames, size)
+
+
+def reference_picture(lesson: Lesson, size: tuple[int, int], folder: Path) -> Frame:
+    """The reference's check picture, kept in ``folder`` under a hash of the project's code
+    and scenes and the size, so that a check after the first renders only the learner's."""
+    from array import array
+
+    from ..files import OutputError, atomic_path
+    from ..paths import code_hash
+
+    path = folder / f".reference-{code_hash()}-{lesson.number}-{size[0]}x{size[1]}.frame"
+    w, h = size
+    try:
+        data = array("d", path.read_bytes())
+        if len(data) == w * h * len(CHANNELS):
+            return Frame(w, h, data)
+    except OSError:
+        pass
+    frame = check_picture(check_scenes(lesson, size), size)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for old in folder.glob(f".reference-*-{lesson.number}-*.frame"):
+            old.unlink(missing_ok=True)
+        with atomic_path(path) as temporary:
+            temporary.write_bytes(frame.data.tobytes())
+    except (OSError, OutputError):  # a folder that cannot be written: no cache, the same picture
+        pass
+    return frame
 
 
 def mosaic(frames: list[Frame], size: tuple[int, int]) -> Frame:

@@ -403,6 +403,6 @@ def main(path: str, argv: list[str] | None = None) -> None:
         for scene_path in lesson.scenes:
             scene = load_scene(scene_path).with_render(width=width, height=height)
             made = assemble(module, scene)
-            written = write_frame(render(scene, parts=made.parts), out / f"{scene_path.stem}.png")
+            written = write_frame(render(scene, parts=made.parts, fork=True), out / f"{scene_path.stem}.png")
             print(f"{written}: yours: {', '.join(made.yours) or 'nothing yet'}"
                   + (f"; the project's: {', '.join(made.project)}" if made.project else ""))

@@ -226,8 +226,8 @@ def _talk(child: Child, lesson, path: Path, size, remaining: list[str], outcomes
     try:
         while True:
             message = child.next(deadline)
-            if "ready" in message and phase == "start":
-                phase, deadline = "load", time.monotonic() + limit
+            if "ready" in message and phase == "start":  # the child's own limit on loading says it first
+                phase, deadline = "load", time.monotonic() + limit + START_SECONDS
             elif "out" in message:
                 output.append(str(message["out"]))
             elif "load_error" in message:

@@ -26,7 +26,7 @@ import shutil
 from collections.abc import Callable
 from pathlib import Path
 
-from ..paths import ROOT
+from ..paths import code_hash
 from .lessons import LESSONS
 
 STYLE = """
@@ -105,9 +105,11 @@ CODE = re.compile(r'<pre><code class="language-(\w+)">(.*?)</code></pre>', re.S)
 
 
 def side_by_side(body: str) -> str:
-    """A Python excerpt followed (after at most one paragraph) by its GLSL counterpart: one
-    table, a row a line, so that both wrap together and line k of one faces line k of the other."""
-    pair = re.compile(r'<pre><code class="language-python">(.*?)</code></pre>\s*(<p>(?:(?!</p>).)*</p>\s*)?'
+    """A Python excerpt followed (after at most one paragraph, and one quoted note of how the
+    learner's function differs) by its GLSL counterpart: one table, a row a line, so that both
+    wrap together and line k of one faces line k of the other."""
+    pair = re.compile(r'<pre><code class="language-python">((?:(?!</code>).)*)</code></pre>\s*'
+                      r'((?:<blockquote>(?:(?!</blockquote>).)*</blockquote>\s*)?(?:<p>(?:(?!</p>).)*</p>\s*)?)'
                       r'<pre><code class="language-glsl">(.*?)</code></pre>', re.S)
 
     def table(m: re.Match) -> str:
@@ -132,18 +134,6 @@ def fold(body: str) -> str:
 
 
 # --- the cache -----------------------------------------------------------------------
-
-def code_hash() -> str:
-    """A hash of the source of raymarch_core and of the scenes: a change anywhere renders
-    everything again (the "what goes wrong" pairs use scenes of every lesson)."""
-    digest = hashlib.sha256()
-    files = [*(ROOT / "raymarch_core").rglob("*"), *(ROOT / "scenes").rglob("*.toml")]
-    for path in sorted(files):
-        if path.suffix in (".py", ".js", ".toml") and "__pycache__" not in path.parts:
-            digest.update(path.relative_to(ROOT).as_posix().encode())
-            digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
-
 
 class Cache:
     """Folders of rendered files under DIR/.cache/<key>, made once per key."""

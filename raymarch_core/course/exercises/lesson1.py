@@ -280,7 +280,7 @@ MARCH = Exercise(
         Case("the sphere lies beyond max_distance: a miss", (_sphere, EYE, AT_SPHERE, 64, 1e-4, 3.0)),
     ),
     points=_rays, points_name="random rays from the eye", mistakes=MARCH_MISTAKES, tolerance=1e-7,
-    observe=observe_march, say=say_march,
+    observe=observe_march, say=say_march, sdf_calls=lambda compared: int(compared[2]),
     idea="at each step, evaluate the distance once where the ray is; a small distance is a hit; otherwise step "
          "by exactly that distance; a ray that has gone far enough, or used up its steps, is a miss.",
     show=lambda a: f"the ray from {fmt(a[1])} along {fmt(a[2])}",

@@ -41,6 +41,12 @@ def _gradient(sdf, p, h, centred=True, swap=False):
     return (g[0], g[2], g[1]) if swap else g
 
 
+def _unit(g):
+    """g / |g|, and (0, 0, 0) where g is zero, as the exercise asks."""
+    n = length(g)
+    return scale(g, 1.0 / n) if n else (0.0, 0.0, 0.0)
+
+
 def _normal(finish, **kind):
     return lambda sdf, p, h: finish(_gradient(sdf, p, h, **kind), h)
 
@@ -54,12 +60,12 @@ NORMAL_MISTAKES = (
     Mistake("divided by h, not normalised", _normal(lambda g, h: scale(g, 1.0 / h)),
             "dividing by h does not make a unit vector (here it is twice the gradient, and the gradient of 3 f is "
             "three times too long): divide the difference vector by its own length."),
-    Mistake("forward differences", _normal(lambda g, h: normalize(g), centred=False),
+    Mistake("forward differences", _normal(lambda g, h: _unit(g), centred=False),
             "you use a one-sided difference, f(p + h e) - f(p): centre it on p with f(p + h e) - f(p - h e), or "
             "the normal is off on curved surfaces and at edges."),
-    Mistake("turned inwards", _normal(lambda g, h: scale(normalize(g), -1.0)),
+    Mistake("turned inwards", _normal(lambda g, h: scale(_unit(g), -1.0)),
             "the normal points into the surface: it is f(p + h e) - f(p - h e), toward increasing distance."),
-    Mistake("y and z swapped", _normal(lambda g, h: normalize(g), swap=True),
+    Mistake("y and z swapped", _normal(lambda g, h: _unit(g), swap=True),
             "two components are swapped: the x, y and z differences go into the x, y and z of the normal, "
             "in that order."),
 )
@@ -74,6 +80,8 @@ NORMAL = Exercise(
         Case("a normal on an SDF that is not a distance (3 f)", (TRIPLE, (0.5, 0.9, 0.2), H)),
         Case("beside an edge of the box", (BOX, (0.9, 0.7, 0.1), H)),
         Case("a coarse step, h = 0.01", (SPHERE, normalize((-1.0, 0.5, 0.3)), 0.01)),
+        Case("at the centre of a sphere the gradient is zero: (0, 0, 0), not a division by zero",
+             (SPHERE, (0.0, 0.0, 0.0), H)),
     ),
     points=lambda: ((BOX, p, H) for p in points(600, 1.2, 3) if abs(_box(*p)) > 0.05),
     points_name="random points near the box", mistakes=NORMAL_MISTAKES, tolerance=1e-6,
