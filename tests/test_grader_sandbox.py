@@ -145,3 +145,20 @@ def _until(process, words: str, seconds: float) -> str:
         if words in line:
             return "".join(seen)
     raise AssertionError("".join(seen))
+
+
+def test_a_march_far_slower_than_the_reference_gets_a_note_not_a_failure(tmp_path):
+    """A march with a tiny fixed step stops at max_steps all the same, so it fails on the values;
+    the note says why it is slow, in SDF calls."""
+    march = ("def march(sdf, origin, direction, max_steps, epsilon, max_distance):\n"
+             "    t = 0.0\n"
+             "    while t < max_distance:\n"
+             "        p = tuple(origin[k] + t * direction[k] for k in range(3))\n"
+             "        if sdf(p) < epsilon:\n"
+             "            return t, True\n"
+             "        t += 0.01\n"
+             "    return t, False\n")
+    result, _ = check(tmp_path, replace_function(solution(1), march), lesson=1, seconds=20.0)
+    assert result.returncode == 1
+    note = next(line for line in result.stdout.splitlines() if line.strip().startswith("note:"))
+    assert "your march is slow" in note and "called the SDF" in note and "where the reference calls it" in note
