@@ -703,11 +703,11 @@ def test_each_known_mistake_gets_its_own_diagnosis_and_the_reference_passes(ex):
 
 def test_an_unknown_mistake_says_where_and_points_to_the_idea(tmp_path):
     text = replace_function(solution(2), "def sdf_sphere(p, center, radius):\n"
-                                         "    return 0.5 * (math.dist(p, center) - radius)\n")
+                                         "    return math.dist(p, center) - radius + 0.1\n")
     verdict = grade_lesson(2, load_exercise(write(tmp_path, text)))[0]
     assert not verdict.passed
     assert verdict.diagnosis.startswith("This is not a mistake the grader knows: at \"the centre of the sphere is -r\"")
-    assert "expected -0.9" in verdict.diagnosis and "gave -0.45" in verdict.diagnosis
+    assert "expected -0.9" in verdict.diagnosis and "gave -0.8" in verdict.diagnosis
     assert verdict.hint == exercise("sdf_sphere").idea and "|p - c|" not in verdict.hint
 
 
@@ -720,3 +720,58 @@ def test_the_march_shows_the_learners_raw_t_and_its_sdf_calls(tmp_path):
     assert line.startswith("a ray that misses returns the t where it passed max_distance: yours gave (20, False) "
                            "after ")
     assert "SDF calls, the reference (36.5505, False) after 4 SDF calls" in line
+
+
+# Mistakes no known variant matches, caught by a property of the idea (#24); each with the
+# words its verdict must contain.
+BY_PROPERTY = [
+    (1, """
+def camera_frame(position, target, up):
+    forward = tuple((target[k] - position[k]) / 2 for k in range(3))
+    right = normalize(cross(forward, up))
+    return forward, right, cross(right, forward)
+""", "the first vector it returns has length 2.5, where a unit vector is due"),
+    (1, """
+def pixel_ray(i, j, width, height, fov, forward, right, up):
+    h = math.tan(math.radians(fov) / 2)
+    x = (2 * (i + 0.5) / width - 1) * (width / height) * h
+    y = (1 - 2 * (j + 0.5) / height) * h
+    d = normalize(tuple(x * right[k] + y * up[k] + forward[k] for k in range(3)))
+    return tuple(2 * c for c in d)
+""", "the vector it returns has length 2, where a unit vector is due"),
+    (1, """
+def march(sdf, origin, direction, max_steps, epsilon, max_distance):
+    sdf(origin)
+    t = 0.0
+    for _ in range(max_steps):
+        d = sdf(tuple(origin[k] + t * direction[k] for k in range(3)))
+        if d < epsilon:
+            return t, True
+        t += d
+        if t >= max_distance:
+            return t, False
+    return t, False
+""", "march calls the SDF once more than the reference at every case"),
+    (2, """
+def sdf_torus(p, center, major_radius, minor_radius):
+    x, y, z = (a - b for a, b in zip(p, center))
+    return minor_radius - math.hypot(math.hypot(x, y) - major_radius, z)
+""", "every value sdf_torus gives has the sign turned round"),
+    (4, """
+def reflect(d, n):
+    k = d[0] * n[0] + d[1] * n[1] + d[2] * n[2]
+    return tuple(0.5 * (d[i] - 2 * k * n[i]) for i in range(3))
+""", "the vector it returns has length 0.5, where a unit vector is due"),
+    (5, """
+def union(a, b):
+    return 2 * min(a, b)
+""", "every value union gives is 2 times the reference's"),
+]
+
+
+@pytest.mark.parametrize("lesson,code,words", BY_PROPERTY, ids=[f"{w[0]}-{_name(w[1])}" for w in BY_PROPERTY])
+def test_a_mistake_no_variant_matches_is_named_by_the_property_it_breaks(lesson, code, words, tmp_path):
+    module = load_exercise(write(tmp_path, replace_function(solution(lesson), dedent(code))))
+    verdict = next(v for v in grade_lesson(lesson, module) if v.exercise.name == _name(code))
+    assert not verdict.passed and words in verdict.diagnosis, verdict.diagnosis
+    assert "not a mistake the grader knows" not in verdict.diagnosis

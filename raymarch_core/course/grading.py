@@ -228,6 +228,7 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
     points, point_wrong = 0, False
     quiet: list[Outcome] = []
     """The points that passed: their output goes under the points' line."""
+    checked: list[tuple[Call, object, object]] = []
     reference_seconds = 0.0
     most_calls: tuple[float, str, int, int] | None = None
     """(ratio, where, the learner's SDF calls, the reference's) where the ratio is largest."""
@@ -250,6 +251,7 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
             lines.append(printed(Line(False, f"{call.where}: {outcome.failure}"), [*quiet, outcome]))
             return Verdict(exercise, False, "FAILED", lines, crashed=True)
         tried.append((call.args, compared))
+        checked.append((call, compared, expected))
         if exercise.sdf_calls is not None:
             mine, theirs = exercise.sdf_calls(compared), exercise.sdf_calls(expected)
             ratio = mine / max(theirs, 1)
@@ -278,9 +280,130 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
     if mistake is not None:
         return Verdict(exercise, False, "FAILED", lines, diagnosis=mistake.diagnosis, note=note)
     case_name, returned, compared, expected = first_wrong
+    found = by_property(exercise, checked)
+    if found:
+        return Verdict(exercise, False, "FAILED", lines, diagnosis=found, hint=exercise.idea, note=note)
     return Verdict(exercise, False, "FAILED", lines,
                    diagnosis=unknown_mistake(exercise, case_name, returned, compared, expected),
                    hint=exercise.idea, note=note)
+
+
+# --- diagnosis by property ---------------------------------------------------------------
+# When no known mistake gives the learner's values, the values may still show what the idea
+# requires and the answer lacks: each rule below looks at every call tried, and names the
+# first property that fails, in the learner's terms.
+
+
+def _vectors(value) -> list[tuple[float, ...]]:
+    """The 3-vectors in a value: itself, or its items that are 3-vectors."""
+    def is_vector(v):
+        return isinstance(v, tuple | list) and len(v) == 3 and all(isinstance(c, int | float) for c in v)
+
+    if is_vector(value):
+        return [tuple(value)]
+    if isinstance(value, tuple | list):
+        return [tuple(v) for v in value if is_vector(v)]
+    return []
+
+
+def _numbers(value) -> list[float]:
+    if isinstance(value, bool):
+        return []
+    if isinstance(value, int | float):
+        return [float(value)]
+    if isinstance(value, tuple | list):
+        return [x for v in value for x in _numbers(v)]
+    return []
+
+
+def by_property(exercise: Exercise, checked: list[tuple[Call, object, object]]) -> str:
+    """The first property of the idea that the learner's values break, said in one sentence;
+    "" when none of these rules applies."""
+    name = exercise.name
+    for rule in (_not_unit, _not_finite, _turned_round, _scaled, _sdf_calls):
+        said = rule(name, exercise, checked)
+        if said:
+            return said
+    return ""
+
+
+def _not_unit(name, exercise, checked) -> str:
+    for call, got, want in checked:
+        wanted, gave = _vectors(want), _vectors(got)
+        if len(wanted) != len(gave):
+            continue
+        for k, (w, g) in enumerate(zip(wanted, gave, strict=True)):
+            if abs(math.hypot(*w) - 1.0) < 1e-9 and abs(math.hypot(*g) - 1.0) > 1e-6:
+                which = f"the {('first', 'second', 'third')[k]} vector it returns" if len(wanted) > 1 and k < 3 \
+                    else "the vector it returns"
+                return (f"at \"{call.where}\" {which} has length {math.hypot(*g):.6g}, where a unit vector is due "
+                        f"(length 1): divide it by its length.")
+    return ""
+
+
+def _not_finite(name, exercise, checked) -> str:
+    for call, got, want in checked:
+        gave, wanted = _numbers(got), _numbers(want)
+        if len(gave) == len(wanted):
+            for g, w in zip(gave, wanted, strict=True):
+                if math.isfinite(w) and abs(w) < 1e300 and (not math.isfinite(g) or abs(g) > 1e300):
+                    return (f"at \"{call.where}\" {name} gave {fmt(g)} where a finite value is due: a division "
+                            "by something that is 0 there, or a loop that never stopped growing?")
+    return ""
+
+
+def _pairs(checked):
+    out = []
+    for _, got, want in checked:
+        gave, wanted = _numbers(got), _numbers(want)
+        if len(gave) == len(wanted):
+            out += list(zip(gave, wanted, strict=True))
+    return out
+
+
+def _turned_round(name, exercise, checked) -> str:
+    pairs = [(g, w) for g, w in _pairs(checked) if abs(w) > 1e-6]
+    if len(pairs) >= 3 and all(abs(g + w) <= 1e-6 * max(1.0, abs(w)) for g, w in pairs):
+        return (f"every value {name} gives has the sign turned round: it is the reference's, negated "
+                "(inside and outside, or a direction, the wrong way round).")
+    return ""
+
+
+def _scaled(name, exercise, checked) -> str:
+    pairs = [(g, w) for g, w in _pairs(checked) if abs(w) > 1e-6]
+    if len(pairs) < 3:
+        return ""
+    ratio = pairs[0][0] / pairs[0][1]
+    if abs(ratio - 1.0) > 1e-6 and abs(ratio) > 1e-9 and all(abs(g - ratio * w) <= 1e-6 * max(1.0, abs(w))
+                                                              for g, w in pairs):
+        return (f"every value {name} gives is {ratio:.6g} times the reference's: a factor too many or too few "
+                "(a square, a half, a division by the wrong length?).")
+    return ""
+
+
+def _sdf_calls(name, exercise, checked) -> str:
+    if exercise.sdf_calls is None:
+        return ""
+    gaps = set()
+    for _, got, want in checked:
+        mine, theirs = exercise.sdf_calls(got), exercise.sdf_calls(want)
+        gaps.add((mine - theirs, mine / max(theirs, 1)))
+    differences = {d for d, _ in gaps}
+    ratios = {round(r, 6) for _, r in gaps}
+    if differences == {1}:
+        return (f"{name} calls the SDF once more than the reference at every case: one evaluation too many "
+                "(before the loop, or after it).")
+    if differences == {-1}:
+        return (f"{name} calls the SDF once less than the reference at every case: the first point (t = 0) is "
+                "never tested, or the loop is one step short.")
+    ratio = next(iter(ratios))
+    if len(ratios) == 1 and ratio not in (0.0, 1.0) and ratio == int(ratio):
+        return (f"{name} calls the SDF {int(ratio)} times for every call of the reference's: call it once a step "
+                "and keep the value.")
+    if gaps and all(r >= SLOW_CALLS for _, r in gaps):
+        return (f"{name} calls the SDF far more often than the reference: a step shorter than the distance (a "
+                "fixed step?) wastes calls and changes where it stops.")
+    return ""
 
 
 SLOW_CALLS = 10.0
