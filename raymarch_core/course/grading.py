@@ -47,6 +47,9 @@ class Mistake:
     invisible: str = ""
     """Why this mistake cannot change the check picture ("": it does, and a test shows it);
     the lesson's README lists it as caught by the cases, invisible in the picture."""
+    variants: tuple[Callable, ...] = ()
+    """The same mistake written another way (it gives other values, but deserves the same
+    sentence): the learner's values matching any of them are this mistake."""
 
 
 @dataclass(frozen=True)
@@ -476,12 +479,13 @@ def message(err: BaseException) -> str:
 def diagnose(exercise: Exercise, tried: list[tuple[tuple, object]]) -> Mistake | None:
     """The first known mistake that gives the learner's values at every point tried."""
     for mistake in exercise.mistakes:
-        try:
-            if all(close(shaped(exercise.run(mistake.function, args)[1], value, mistake.name), value,
-                         exercise.tolerance) for args, value in tried):
-                return mistake
-        except (ArithmeticError, ValueError, WrongReturn):
-            continue
+        for function in (mistake.function, *mistake.variants):
+            try:
+                if all(close(shaped(exercise.run(function, args)[1], value, mistake.name), value,
+                             exercise.tolerance) for args, value in tried):
+                    return mistake
+            except (ArithmeticError, ValueError, WrongReturn):
+                continue
     return None
 
 

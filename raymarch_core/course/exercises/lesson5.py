@@ -124,7 +124,8 @@ SMOOTH_UNION = Exercise(
                 "term is h² k / 4."),
         Mistake("h not divided by k", _smooth(over_k=False),
                 "h = max(k - |a - b|, 0) / k runs from 1 (equal distances) to 0: divide by k, then subtract "
-                "h² k / 4."),
+                "h² k / 4.",
+                variants=(lambda a, b, k: min(a, b) - max(k - abs(a - b), 0.0) ** 2 * k / 4,)),
         Mistake("plus instead of minus", _smooth(sign=1.0),
                 "a smooth union fills the seam, so it is nearer than min: subtract the blend term, "
                 "min - h² k / 4."),
