@@ -714,7 +714,8 @@ RIGHT += [
     (6, "def sub_pixels(n):\n"
         "    return [((u + 0.5) / n - 0.5, (v + 0.5) / n - 0.5) for v in range(n) for u in range(n)]\n"),
     (3, "def lambert(n, l):\n    c = n[0] * l[0] + n[1] * l[1] + n[2] * l[2]\n    return c if c > 0 else 0.0\n"),
-    (2, "def sdf_plane(p, normal, offset):\n    x, y, z = p\n    a, b, c = normal\n    return a * x + b * y + c * z + offset\n"),
+    (2, "def sdf_plane(p, normal, offset):\n    x, y, z = p\n    a, b, c = normal\n"
+        "    return a * x + b * y + c * z + offset\n"),
     (2, "def sdf_sphere(p, center, radius):\n    return math.hypot(*(p[k] - center[k] for k in range(3))) - radius\n"),
     (6, "def twist_bound(k, rho):\n    a = abs(k) * rho\n    return 2 / (math.sqrt(a * a + 4.0) - a)\n"),
 ]
