@@ -52,3 +52,43 @@ def test_a_rebuild_with_nothing_changed_renders_nothing(workbook, capsys):
     folders = 1 + sum(len(d) for d in DIAGRAMS.values()) + sum(len(lesson.scenes) for lesson in LESSONS)
     assert folders == 27  # "what goes wrong", 11 diagrams, 15 scenes
     assert f"renders: 0 made, {folders} reused" in out
+
+
+def _paragraphs(text: str) -> list[str]:
+    """The README's paragraphs (outside lists and quotes too), as markdown-it renders their text."""
+    from markdown_it import MarkdownIt
+
+    md = MarkdownIt("commonmark", {"html": True}).enable("table")
+    tokens = md.parse(re.sub(r"<!--.*?-->\n?", "", text, flags=re.S))
+    return [md.renderer.renderInline(tokens[k + 1].children, md.options, {})
+            for k, token in enumerate(tokens) if token.type == "paragraph_open"]
+
+
+def test_every_page_keeps_code_and_prose_apart_and_in_the_readmes_order():
+    """A code cell holds only its excerpt's lines (no tag, no prose); every paragraph of the
+    README appears once, in order; each Python | GLSL table pairs two whole excerpts."""
+    import html as html_module
+
+    for lesson in LESSONS:
+        text = (lesson.path / "README.md").read_text()
+        page = markdown(text)
+        for code in re.findall(r"<code[^>]*>(.*?)</code>", page, re.S):
+            assert "<" not in code, (lesson.folder, code[:200])
+        for table in re.findall(r'<table class="pair">(.*?)</table>', page, re.S):
+            for cell in re.findall(r"<td>(.*?)</td>", table, re.S):
+                assert "<" not in cell, (lesson.folder, cell[:200])
+        excerpts = {lang: ["\n".join(block.rstrip("\n").split("\n")) for block in re.findall(
+            rf"```{lang}\n(.*?)```", text, re.S)] for lang in ("python", "glsl")}
+        for table in re.findall(r'<table class="pair">(.*?)</table>', page, re.S):
+            rows = re.findall(r"<tr><td>(.*?)</td><td>(.*?)</td></tr>", table, re.S)
+            python = "\n".join(html_module.unescape(a) for a, _ in rows).rstrip("\n")
+            glsl = "\n".join(html_module.unescape(b) for _, b in rows).rstrip("\n")
+            assert python in [e.rstrip("\n") for e in excerpts["python"]], (lesson.folder, python[:120])
+            assert glsl in [e.rstrip("\n") for e in excerpts["glsl"]], (lesson.folder, glsl[:120])
+        at = 0
+        for paragraph in _paragraphs(text):
+            if paragraph.startswith("<img "):  # a picture alone: the page makes it a figure
+                continue
+            found = page.find(paragraph, at)
+            assert found >= 0 and page.count(paragraph) >= 1, (lesson.folder, paragraph[:120])
+            at = found + len(paragraph)
