@@ -323,6 +323,7 @@ AO = Exercise(
         Case("on the box's side, near the floor", (WORLD, (0.5, 0.05, 0.0), SIDE, 5, 0.08, 1.0)),
         Case("twice the strength: twice as dark (until 0)", (WORLD, (0.6, 0.0, 0.0), UP, 5, 0.08, 2.0)),
         Case("one sample only", (WORLD, (0.56, 0.0, 0.0), UP, 1, 0.1, 1.0)),
+        Case("three samples, each counting half the one before", (WORLD, (0.7, 0.0, 0.0), UP, 3, 0.1, 1.0)),
         Case("deep in the corner: the sum passes 1, and AO stops at 0", (WORLD, (0.5, 0.0, 0.0), UP, 6, 0.3, 3.0)),
     ),
     points=lambda: _surface_points(66), points_name="random points on the floor and the box",
