@@ -209,7 +209,7 @@ def check(lesson, path: Path, size: tuple[int, int] | None) -> Report:
     else:
         report.why = report.why or "the grader's process kept stopping before it could draw"
     report.stray, report.stray_more = stray[:STRAY], stray_more + max(0, len(stray) - STRAY)
-    report.verdicts = with_dependency_notes(_judged(exercises, outcomes, ended))
+    report.verdicts = with_dependency_notes(report.verdicts or _judged(exercises, outcomes, ended))
     report.seconds = time.monotonic() - started
     return report
 
@@ -254,12 +254,13 @@ def _talk(child: Child, lesson, path: Path, size, remaining: list[str], outcomes
                 output = []
             elif "escaped" in message and current is not None:
                 ended[current] = str(message["escaped"])
-            elif "graded" in message:
+            elif "graded" in message:  # every outcome is in: judged once, here
                 current = None
+                report.verdicts = _judged(exercises, outcomes, ended)
                 if size is None:
                     child.tell({"stop": True})
                     return remaining, True
-                crashed = [v.exercise.name for v in _judged(exercises, outcomes, ended) if v.crashed]
+                crashed = [v.exercise.name for v in report.verdicts if v.crashed]
                 child.tell({"draw": list(size), "crashed": crashed})
                 phase, deadline = "drawing", time.monotonic() + 4 * limit
             elif phase == "drawing" and ("picture" in message or "not_drawn" in message):
