@@ -10,7 +10,7 @@ import pytest
 from learner import replace_function, solution, write
 
 from raymarch_core.course.exercises import EXERCISES, exercise
-from raymarch_core.course.grading import grade
+from raymarch_core.course.grading import close, grade
 from raymarch_core.course.lessons import grade_lesson, load_exercise
 
 # (lesson, the learner's function, the mistake the grader must name)
@@ -811,6 +811,190 @@ def reflect(d, n):
 def union(a, b):
     return 2 * min(a, b)
 """, "every value union gives is 2 times the reference's"),
+    # the symmetries an idea requires, a frame's right angles, a sign on one side, state kept
+    (1, """
+def camera_frame(position, target, up):
+    forward = normalize(tuple(target[k] - position[k] for k in range(3)))
+    right = normalize(cross(forward, up))
+    return forward, right, cross(forward, right)
+""", "the frame camera_frame returns is mirrored"),
+    (1, """
+def camera_frame(position, target, up):
+    forward = normalize(tuple(target[k] - position[k] for k in range(3)))
+    right = normalize(cross(forward, up))
+    return forward, right, normalize(up)
+""", "are not perpendicular"),
+    (1, """
+def pixel_ray(i, j, width, height, fov, forward, right, up):
+    h = math.tan(math.radians(fov) / 2)
+    x = (2 * (i + 0.5) / (width - 1) - 1) * (width / height) * h
+    y = (1 - 2 * (j + 0.5) / height) * h
+    return normalize(tuple(x * right[k] + y * up[k] + forward[k] for k in range(3)))
+""", "for the pixel as far from the right edge as this one is from the left"),
+    (1, """
+t = 0.0
+
+
+def march(sdf, origin, direction, max_steps, epsilon, max_distance):
+    global t
+    for _ in range(max_steps):
+        d = sdf(tuple(origin[k] + t * direction[k] for k in range(3)))
+        if d < epsilon:
+            return t, True
+        t += d
+        if t >= max_distance:
+            return t, False
+    return t, False
+""", "it keeps something from one call to the next"),
+    (2, """
+def sdf_plane(p, normal, offset):
+    return abs(p[0] * normal[0] + p[1] * normal[1] + p[2] * normal[2] + offset)
+""", "that should be negative comes out positive"),
+    (2, """
+def sdf_box(p, center, half_size):
+    q = [abs(p[k]) - center[k] - half_size[k] for k in range(3)]
+    outside = math.sqrt(sum(max(c, 0.0) ** 2 for c in q))
+    return outside + min(max(q), 0.0)
+""", "with the point and the box moved together"),
+    (2, """
+def sdf_sphere(p, center, radius):
+    return math.sqrt((p[0] - center[0]) ** 2 + (p[1] - center[1]) ** 2 + p[2] ** 2) - radius
+""", "with the point and the sphere moved together"),
+    (2, """
+def sdf_torus(p, center, major_radius, minor_radius):
+    ring = math.hypot(p[0] - center[0], p[1] - center[1]) - major_radius
+    return math.hypot(ring, p[2]) - minor_radius
+""", "with the point and the torus moved together"),
+    (3, """
+def estimate_normal(sdf, p, h):
+    x, y, z = p
+    g = (abs(sdf((x + h, y, z)) - sdf((x - h, y, z))),
+         abs(sdf((x, y + h, z)) - sdf((x, y - h, z))),
+         abs(sdf((x, y, z + h)) - sdf((x, y, z - h))))
+    length = math.sqrt(sum(v * v for v in g))
+    return tuple(v / length for v in g) if length else (0.0, 0.0, 0.0)
+""", "that should be negative comes out positive"),
+    (3, """
+res = 1.0
+
+
+def soft_shadow(sdf, p, n, l, t_max, delta, max_steps, k):
+    global res
+    o = tuple(p[i] + delta * n[i] for i in range(3))
+    t = delta
+    for _ in range(max_steps):
+        if t >= t_max:
+            break
+        d = sdf(tuple(o[i] + t * l[i] for i in range(3)))
+        if d < delta / 4:
+            return 0.0
+        res = min(res, k * d / t)
+        t += d
+    return res
+""", "it keeps something from one call to the next"),
+    (3, """
+steps = 0
+
+
+def hard_shadow(sdf, p, n, l, t_max, delta, max_steps):
+    global steps
+    o = tuple(p[k] + delta * n[k] for k in range(3))
+    t = delta
+    while t < t_max and steps < max_steps:
+        d = sdf(tuple(o[k] + t * l[k] for k in range(3)))
+        if d < delta / 4:
+            return 0.0
+        t += d
+        steps += 1
+    return 1.0
+""", "it keeps something from one call to the next"),
+    (3, """
+def blinn_phong(n, l, v, shininess):
+    s = [l[k] + v[k] for k in range(3)]
+    size = math.sqrt(dot(s, s))
+    if size == 0:
+        return 0.0
+    h = [c / size for c in s]
+    return max(dot(n, h), 0.0) ** shininess * max(dot(n, l), 0.0)
+""", "with l and v swapped"),
+    (4, """
+def reflect(d, n):
+    k = abs(d[0] * n[0] + d[1] * n[1] + d[2] * n[2])
+    return tuple(d[i] - 2 * k * n[i] for i in range(3))
+""", "has length 3, where a unit vector is due"),
+    (4, """
+bounces = 0
+
+
+def follow_mirrors(origin, d, t, march, surface, max_bounces, background):
+    global bounces
+    colour = [0.0, 0.0, 0.0]
+    w = 1.0
+    path = 0.0
+    while True:
+        p = tuple(origin[k] + t * d[k] for k in range(3))
+        path += t
+        local, rho, n, delta = surface(p, d, path)
+        if rho == 0.0 or bounces == max_bounces:
+            return tuple(colour[k] + w * local[k] for k in range(3))
+        bounces += 1
+        for k in range(3):
+            colour[k] += w * (1.0 - rho) * local[k]
+        w *= rho
+        origin = tuple(p[k] + delta * n[k] for k in range(3))
+        d = reflect(d, n)
+        t, hit = march(origin, d, path)
+        if not hit:
+            return tuple(colour[k] + w * background[k] for k in range(3))
+""", "it keeps something from one call to the next"),
+    (5, """
+def union(a, b):
+    if a < 0:
+        return a
+    return min(a, b)
+""", "with a and b swapped"),
+    (5, """
+def intersection(a, b):
+    if a > 0:
+        return a
+    return max(a, b)
+""", "with a and b swapped"),
+    (5, """
+def smooth_union(a, b, k):
+    h = max(k - (a - b), 0.0) / k
+    return min(a, b) - h * h * k / 4
+""", "with a and b swapped"),
+    (6, """
+def sdf_capsule(p, a, b, radius):
+    pa = [p[k] - a[k] for k in range(3)]
+    ba = [b[k] - a[k] for k in range(3)]
+    h = sum(pa[k] * ba[k] for k in range(3)) / sum(c * c for c in ba)
+    h = min(max(h, 0.0), 1.0)
+    return math.dist(p, [ba[k] * h for k in range(3)]) - radius
+""", "with the point and the capsule moved together"),
+    (6, """
+def repeat_point(p, period, limit):
+    q = []
+    for k in range(3):
+        if period[k] == 0:
+            q.append(p[k])
+            continue
+        cell = math.floor(abs(p[k]) / period[k] + 0.5)
+        if limit is not None:
+            cell = min(cell, limit[k])
+        q.append(p[k] - period[k] * cell)
+    return tuple(q)
+""", "with the point p negated"),
+    (6, """
+_points = []
+
+
+def sub_pixels(n):
+    for j in range(n):
+        for i in range(n):
+            _points.append(((i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5))
+    return _points
+""", "it keeps something from one call to the next"),
 ]
 
 
@@ -820,3 +1004,37 @@ def test_a_mistake_no_variant_matches_is_named_by_the_property_it_breaks(lesson,
     verdict = next(v for v in grade_lesson(lesson, module) if v.exercise.name == _name(code))
     assert not verdict.passed and words in verdict.diagnosis, verdict.diagnosis
     assert "not a mistake the grader knows" not in verdict.diagnosis
+
+
+def test_there_are_at_least_25_mistakes_named_by_a_property():
+    assert len(BY_PROPERTY) >= 25
+    assert len({words for _, _, words in BY_PROPERTY}) >= 15
+
+
+@pytest.mark.parametrize("ex", [ex for exs in EXERCISES.values() for ex in exs if ex.invariances],
+                         ids=lambda ex: ex.name)
+def test_every_invariance_an_exercise_declares_holds_for_its_reference(ex):
+    """The invariances are properties of the idea: the reference has each of them at every
+    named case (the grader tries them there), so only a wrong answer can break one."""
+    for invariance in ex.invariances:
+        for case in ex.cases:
+            value = ex.run(ex.reference, case.args)[1]
+            moved = ex.run(ex.reference, invariance.move(case.args))[1]
+            assert close(moved, invariance.expect(value, case.args), ex.tolerance or 1e-12), \
+                (invariance.done, case.name)
+
+
+def test_a_function_that_keeps_state_is_told_so_even_when_its_first_answers_are_right(tmp_path):
+    code = """
+calls = []
+
+
+def union(a, b):
+    calls.append(1)
+    return min(a, b) if len(calls) < 4 else max(a, b)
+"""
+    module = load_exercise(write(tmp_path, replace_function(solution(5), dedent(code))))
+    verdict = grade(exercise("union"), module.union)
+    assert not verdict.passed
+    assert "called twice with the same arguments" in verdict.diagnosis, verdict.diagnosis
+    assert [line.passed for line in verdict.lines][:3] == [True, True, True]

@@ -53,6 +53,22 @@ class Mistake:
 
 
 @dataclass(frozen=True)
+class Invariance:
+    """A property the idea requires of *every* answer, right or wrong: called at
+    ``move(args)``, the function gives ``expect(value, args)``, where ``value`` is what it
+    gave at ``args`` itself.  The grader tries it at the first named cases; when an answer
+    is wrong and no known mistake matches, a broken invariance is its diagnosis."""
+
+    done: str
+    """What is done to the arguments, in the learner's words: "moving the point and the
+    sphere together"."""
+    move: Callable[[tuple], tuple]
+    why: str
+    """What the idea says, finishing the sentence that names the broken invariance."""
+    expect: Callable[[object, tuple], object] = field(default=lambda value, args: value)
+
+
+@dataclass(frozen=True)
 class Exercise:
     name: str
     signature: str
@@ -80,6 +96,8 @@ class Exercise:
     sdf_calls: Callable[[object], int] | None = None
     """compared -> how many times the function called the SDF (the march counts them), for
     the note on a function far slower than the reference."""
+    invariances: tuple[Invariance, ...] = ()
+    """Symmetries the function must have (tried at every named case)."""
 
     def run(self, function: Callable, args: tuple) -> tuple[object, object]:
         if self.observe is not None:
@@ -134,35 +152,71 @@ class Outcome:
 
 @dataclass(frozen=True)
 class Call:
-    """One call the grader makes: a named case, or a random point."""
+    """One call the grader makes: a named case, the first case again, a named case moved by
+    an invariance, or a random point."""
 
     where: str
     """Where, as the verdict says it: the case's name, or the points' name and the arguments."""
     args: tuple
-    point: bool
+    kind: str = "case"
+    """"case", "again" (case ``of`` repeated: is the answer the same?), "moved" (an invariance
+    applied to case ``of``) or "point"."""
+    of: int = 0
+    invariance: Invariance | None = None
+
+    @property
+    def point(self) -> bool:
+        return self.kind == "point"
+
+    @property
+    def graded(self) -> bool:
+        """A call with a line of its own in the verdict (the others only feed the diagnosis)."""
+        return self.kind in ("case", "point")
 
 
 def calls(exercise: Exercise) -> Iterator[Call]:
-    """Every call the grader makes of one function, in order: the named cases, then the points."""
+    """The calls the grader makes of one function, in order: the named cases, the
+    invariances at each of them, then the random points (``again_calls`` come last)."""
     for case in exercise.cases:
-        yield Call(case.name, case.args, False)
+        yield Call(case.name, case.args)
+    for k, case in enumerate(exercise.cases):
+        for invariance in exercise.invariances:
+            yield Call(f"{case.name}, {invariance.done}", invariance.move(case.args), "moved", k, invariance)
     for args in exercise.points():
-        yield Call(f"{exercise.points_name} ({exercise.show(args)})", args, True)
+        yield Call(f"{exercise.points_name} ({exercise.show(args)})", args, "point")
+
+
+def again_calls(exercise: Exercise) -> Iterator[Call]:
+    """The named cases once more, after every other call: a function that keeps something
+    from one call to the next gives another value by then."""
+    for k, case in enumerate(exercise.cases):
+        yield Call(f"{case.name}, called again after the others", case.args, "again", k)
 
 
 def collect(exercise: Exercise, learner: Callable, path: Path | None = None,
             watch: Callable[[int], None] | None = None) -> Iterator[Outcome]:
     """Call the learner's function at each of the grader's calls, recording what happened.
-    Stops after a call that fails, and after the first random point that disagrees with the
-    reference (the rest would only repeat it).  ``watch(k)`` is told before call k."""
-    for k, call in enumerate(calls(exercise)):
+    Stops after a call that fails; the random points stop at the first one that disagrees
+    with the reference (the rest would only repeat it), and the named cases are called
+    again.  ``watch(k)`` is told before call k."""
+    k = 0
+    for call in calls(exercise):
         if watch is not None:
             watch(k)
+        k += 1
         outcome = attempt(exercise, learner, call.args, path)
         yield outcome
         if outcome.failure or outcome.not_written:
             return
         if call.point and not agrees(exercise, outcome, call.args):
+            break
+    for call in again_calls(exercise):
+        if watch is not None:
+            watch(k)
+        k += 1
+        outcome = attempt(exercise, learner, call.args, path)
+        yield outcome
+        if outcome.failure or outcome.not_written:
             return
 
 
@@ -232,10 +286,16 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
     quiet: list[Outcome] = []
     """The points that passed: their output goes under the points' line."""
     checked: list[tuple[Call, object, object]] = []
+    own: dict[int, object] = {}
+    """What the learner's function gave at each named case, by its index."""
+    probed: list[tuple[Call, object, object]] = []
+    """(an "again" or "moved" call, what it gave there, what its own value at the case implies)."""
     reference_seconds = 0.0
     most_calls: tuple[float, str, int, int] | None = None
     """(ratio, where, the learner's SDF calls, the reference's) where the ratio is largest."""
+    used = 0
     for k, call in enumerate(calls(exercise)):
+        used = k + 1
         if k >= len(outcomes):
             reason = ended or "the grader's process stopped before it (its output ends here)"
             lines.append(Line(False, f"{call.where}: {reason}"))
@@ -243,6 +303,12 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
         outcome = outcomes[k]
         if outcome.not_written:
             return Verdict(exercise, False, "not written yet (it raises NotImplementedError)")
+        if not call.graded:
+            if outcome.failure:
+                lines.append(printed(Line(False, f"{call.where}: {outcome.failure}"), [outcome]))
+                return Verdict(exercise, False, "FAILED", lines, crashed=True)
+            probed.append((call, outcome.compared, own.get(call.of)))
+            continue
         started = time.perf_counter()
         expected_returned, expected = exercise.run(exercise.reference, call.args)
         reference_seconds += time.perf_counter() - started
@@ -255,6 +321,8 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
             return Verdict(exercise, False, "FAILED", lines, crashed=True)
         tried.append((call.args, compared))
         checked.append((call, compared, expected))
+        if call.kind == "case":
+            own[len(own)] = compared
         if exercise.sdf_calls is not None:
             mine, theirs = exercise.sdf_calls(compared), exercise.sdf_calls(expected)
             ratio = mine / max(theirs, 1)
@@ -276,14 +344,23 @@ def judge(exercise: Exercise, outcomes: list[Outcome], ended: str = "") -> Verdi
             quiet.append(outcome)
     if exercise.points_name and not point_wrong:
         lines.append(printed(Line(True, f"{points} {exercise.points_name}"), quiet))
-    note = slow(name, sum(o.seconds for o in outcomes), reference_seconds, most_calls)
+    for call, outcome in zip(again_calls(exercise), outcomes[used:], strict=False):
+        if outcome.failure:
+            lines.append(printed(Line(False, f"{call.where}: {outcome.failure}"), [outcome]))
+            return Verdict(exercise, False, "FAILED", lines, crashed=True)
+        probed.append((call, outcome.compared, own.get(call.of)))
+    graded = [o for call, o in zip(calls(exercise), outcomes, strict=False) if call.graded]
+    note = slow(name, sum(o.seconds for o in graded), reference_seconds, most_calls)
     if first_wrong is None:
         return Verdict(exercise, True, "ok", lines, note=note)
+    case_name, returned, compared, expected = first_wrong
+    kept = kept_state(exercise, probed)
+    if kept:
+        return Verdict(exercise, False, "FAILED", lines, diagnosis=kept, hint=exercise.idea, note=note)
     mistake = diagnose(exercise, tried)
     if mistake is not None:
         return Verdict(exercise, False, "FAILED", lines, diagnosis=mistake.diagnosis, note=note)
-    case_name, returned, compared, expected = first_wrong
-    found = by_property(exercise, checked)
+    found = by_property(exercise, checked) or broken_invariance(exercise, probed)
     if found:
         return Verdict(exercise, False, "FAILED", lines, diagnosis=found, hint=exercise.idea, note=note)
     return Verdict(exercise, False, "FAILED", lines,
@@ -323,7 +400,7 @@ def by_property(exercise: Exercise, checked: list[tuple[Call, object, object]]) 
     """The first property of the idea that the learner's values break, said in one sentence;
     "" when none of these rules applies."""
     name = exercise.name
-    for rule in (_not_unit, _not_finite, _turned_round, _scaled, _sdf_calls):
+    for rule in (_not_unit, _not_finite, _not_a_frame, _turned_round, _one_side, _scaled, _sdf_calls):
         said = rule(name, exercise, checked)
         if said:
             return said
@@ -352,6 +429,137 @@ def _not_finite(name, exercise, checked) -> str:
                 if math.isfinite(w) and abs(w) < 1e300 and (not math.isfinite(g) or abs(g) > 1e300):
                     return (f"at \"{call.where}\" {name} gave {fmt(g)} where a finite value is due: a division "
                             "by something that is 0 there, or a loop that never stopped growing?")
+    return ""
+
+
+def _not_a_frame(name, exercise, checked) -> str:
+    """Three unit vectors the reference returns as a right-handed orthonormal frame."""
+    axes = ("first", "second", "third")
+    for call, got, want in checked:
+        wanted, gave = _vectors(want), _vectors(got)
+        if len(wanted) != 3 or len(gave) != 3 or not _orthonormal(wanted):
+            continue
+        for a, b in ((0, 1), (0, 2), (1, 2)):
+            cosine = dot3(gave[a], gave[b]) / max(math.hypot(*gave[a]) * math.hypot(*gave[b]), 1e-300)
+            if abs(cosine) > 1e-6:
+                return (f"at \"{call.where}\" the {axes[a]} and {axes[b]} vectors {name} returns are not "
+                        f"perpendicular: they are {math.degrees(math.acos(max(-1.0, min(1.0, cosine)))):.4g} "
+                        "degrees apart, where a camera's frame has right angles (build each vector from a "
+                        "cross product of two others).")
+        if _handedness(gave) * _handedness(wanted) < 0:
+            return (f"at \"{call.where}\" the frame {name} returns is mirrored: its three vectors are "
+                    "perpendicular, but one of them points the wrong way (a cross product with its two "
+                    "factors swapped?), so the picture comes out left to right or upside down.")
+    return ""
+
+
+def dot3(a, b) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _orthonormal(vectors) -> bool:
+    return (all(abs(math.hypot(*v) - 1.0) < 1e-9 for v in vectors)
+            and all(abs(dot3(vectors[a], vectors[b])) < 1e-9 for a, b in ((0, 1), (0, 2), (1, 2))))
+
+
+def _handedness(v) -> float:
+    """The sign of the triple product v0 . (v1 x v2)."""
+    (a, b, c), (d, e, f), (g, h, i) = v
+    return math.copysign(1.0, a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g))
+
+
+def _one_side(name, exercise, checked) -> str:
+    """Right at some numbers, and exactly the reference's negated at the others: a sign
+    that is wrong on one side only (an abs() missing, or one too many).  The side is named:
+    the values due to be negative (or positive), or one coordinate of the point."""
+    right, flipped, numbers = [], [], []
+    for call, got, want in checked:
+        gave, wanted = _numbers(got), _numbers(want)
+        if len(gave) != len(wanted):
+            return ""
+        here = False
+        for g, w in zip(gave, wanted, strict=True):
+            same = abs(g - w) <= 1e-9 * max(1.0, abs(w))
+            negated = abs(g + w) <= 1e-9 * max(1.0, abs(w)) and abs(w) > 1e-6
+            if not (same or negated):
+                return ""
+            numbers.append((w, negated and not same))
+            here = here or (negated and not same)
+        (flipped if here else right).append(call)
+    if not right or not flipped:
+        return ""
+    wrong = [w for w, bad in numbers if bad]
+    if all(w < 0 for w in wrong) and len(wrong) == sum(1 for w, _ in numbers if w < -1e-6):
+        return (f"every value {name} gives that should be negative comes out positive, and every other one is "
+                "right: an abs() too many, or a square root of a square, takes the sign away where it matters "
+                "(a distance is negative inside, a normal's component where it points the negative way).")
+    if all(w > 0 for w in wrong) and len(wrong) == sum(1 for w, _ in numbers if w > 1e-6):
+        return (f"every value {name} gives that should be positive comes out negative, and every other one is "
+                "right: a sign turned round on one side only (a min where a max is due, or an abs() missing?).")
+    where = _side(right, flipped) or f"at \"{flipped[0].where}\" and {len(flipped) - 1} more of the calls"
+    return (f"{name} gives the reference's value with its sign turned round {where}, and the right value "
+            "elsewhere: a sign that is wrong on one side only (an abs() missing, or one too many?).")
+
+
+def _side(right: list[Call], flipped: list[Call]) -> str:
+    """ "where x < 0" when the point's x coordinate (the first 3-vector argument, or the
+    first number) is negative at every flipped call and not at the right ones, or the
+    other way round."""
+    def first(call):
+        for value in call.args:
+            if isinstance(value, int | float) and not isinstance(value, bool):
+                return (float(value),), ("the first argument",)
+            if isinstance(value, tuple | list) and len(value) == 3 and all(isinstance(c, int | float) for c in value):
+                return tuple(float(c) for c in value), ("x", "y", "z")
+        return None, ()
+
+    values, names = first(flipped[0])
+    if values is None:
+        return ""
+    for k, axis in enumerate(names):
+        try:
+            bad = [first(c)[0][k] for c in flipped]
+            good = [first(c)[0][k] for c in right]
+        except (TypeError, IndexError):
+            return ""
+        if all(v < 0 for v in bad) and all(v >= 0 for v in good):
+            return f"where {axis} < 0"
+        if all(v > 0 for v in bad) and all(v <= 0 for v in good):
+            return f"where {axis} > 0"
+    return ""
+
+
+def kept_state(exercise: Exercise, probed) -> str:
+    """A case, called a second time, gave another value: the function keeps something
+    between calls."""
+    for call, got, first in probed:
+        if call.kind != "again" or first is None:
+            continue
+        try:
+            again = shaped(got, first, exercise.name)
+        except WrongReturn:
+            again = got
+        if not close(again, first, max(exercise.tolerance, 1e-12)):
+            return (f"called twice with the same arguments (\"{exercise.cases[call.of].name}\"), {exercise.name} "
+                    f"gave {fmt(first)} and then {fmt(again)}: it keeps something from one call to the next (a "
+                    "global variable, or a list given as a default argument), where each call must start afresh.")
+    return ""
+
+
+def broken_invariance(exercise: Exercise, probed) -> str:
+    """The first invariance the learner's values break, said in one sentence."""
+    for call, got, own in probed:
+        if call.kind != "moved" or own is None or call.invariance is None:
+            continue
+        case = exercise.cases[call.of]
+        due = call.invariance.expect(own, case.args)
+        try:
+            there = shaped(got, due, exercise.name)
+        except WrongReturn:
+            continue
+        if not close(there, due, max(exercise.tolerance, 1e-9)):
+            return (f"at \"{case.name}\" {exercise.name} gave {fmt(own)}; {call.invariance.done}, it gives "
+                    f"{fmt(there)}, where {fmt(due)} follows from the first. {call.invariance.why}")
     return ""
 
 

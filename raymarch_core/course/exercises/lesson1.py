@@ -16,6 +16,7 @@ from ...sdf import Sphere
 from ...vec import add, cross, dot, length, normalize, scale, sub
 from ..grading import Case, Exercise, Mistake, fmt, point_sdf
 from ..guard import WrongReturn, describe, number
+from .invariances import a_longer_up, mirrored_pixel, the_camera_moved
 from .points import points, units
 
 # --- camera_frame -----------------------------------------------------------------------
@@ -74,6 +75,7 @@ def _cameras():
 
 
 CAMERA_FRAME = Exercise(
+    invariances=(the_camera_moved(), a_longer_up()),
     name="camera_frame", signature="camera_frame(position, target, up)",
     topic="the camera's frame: forward, right and true up",
     reference=camera_frame,
@@ -141,6 +143,7 @@ def _pixels():
 
 
 PIXEL_RAY = Exercise(
+    invariances=(mirrored_pixel(),),
     name="pixel_ray", signature="pixel_ray(i, j, width, height, fov, forward, right, up)",
     topic="the ray through the centre of pixel (i, j)",
     reference=pixel_ray,

@@ -14,6 +14,7 @@ from ...sdf import Box, Plane, Sphere, Torus
 from ...transform import rotation_matrix, world_distance
 from ...vec import dot, length, normalize, sub
 from ..grading import Case, Exercise, Mistake, fmt, point_sdf
+from .invariances import mirrored_about, moved_together, slid_along, turned_about_z
 from .points import points
 
 
@@ -48,6 +49,7 @@ SPHERE_MISTAKES = (
 )
 
 SDF_SPHERE = Exercise(
+    invariances=(moved_together("sphere", 1),),
     name="sdf_sphere", signature="sdf_sphere(p, center, radius)", topic="the sphere: |p - c| - r",
     reference=sdf_sphere,
     cases=(
@@ -111,6 +113,7 @@ BOX_MISTAKES = (
 BC, BB = (0.1, 0.2, -0.1), (0.7, 0.4, 0.5)
 
 SDF_BOX = Exercise(
+    invariances=(moved_together("box", 1), mirrored_about(1, 0, "box")),
     name="sdf_box", signature="sdf_box(p, center, half_size)", topic="the box (exact, also inside)",
     reference=sdf_box,
     cases=(
@@ -149,6 +152,7 @@ PLANE_MISTAKES = (
 )
 
 SDF_PLANE = Exercise(
+    invariances=(slid_along(1),),
     name="sdf_plane", signature="sdf_plane(p, normal, offset)", topic="the plane: p . n + d",
     reference=sdf_plane,
     cases=(
@@ -208,6 +212,7 @@ TORUS_MISTAKES = (
 TC = (0.1, -0.2, 0.3)
 
 SDF_TORUS = Exercise(
+    invariances=(moved_together("torus", 1), turned_about_z(1, "torus")),
     name="sdf_torus", signature="sdf_torus(p, center, major_radius, minor_radius)",
     topic="the torus about the z axis (exact)",
     reference=sdf_torus,

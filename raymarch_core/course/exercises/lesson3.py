@@ -14,6 +14,7 @@ from ...csg import Union
 from ...sdf import Box, Plane, Sphere
 from ...vec import add, dot, length, normalize, scale, sub
 from ..grading import Case, Exercise, Mistake, fmt, point_sdf
+from .invariances import swapped
 from .points import points, units
 
 # --- estimate_normal --------------------------------------------------------------------
@@ -107,6 +108,7 @@ LAMBERT_MISTAKES = (
 )
 
 LAMBERT = Exercise(
+    invariances=(swapped(0, 1, "n and l", "n . l is the same either way round."),),
     name="lambert", signature="lambert(n, l)", topic="Lambert's diffuse term, max(n . l, 0)",
     reference=light.lambert,
     cases=(
@@ -162,6 +164,8 @@ BLINN_MISTAKES = (
 )
 
 BLINN_PHONG = Exercise(
+    invariances=(swapped(1, 2, "l and v",
+                 "The half vector h = normalize(l + v) is the same either way round, so the highlight is too."),),
     name="blinn_phong", signature="blinn_phong(n, l, v, shininess)",
     topic="Blinn-Phong's highlight, max(n . h, 0)^shininess",
     reference=light.blinn_phong,

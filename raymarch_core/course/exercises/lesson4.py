@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from ... import reflect as mirrors
 from ...vec import Vec3, add, dot, length, normalize, scale, sub
 from ..grading import Case, Exercise, Mistake, fmt
+from .invariances import negated
 from .points import units
 
 # --- reflect ----------------------------------------------------------------------------
@@ -34,6 +35,9 @@ REFLECT_MISTAKES = (
 )
 
 REFLECT = Exercise(
+    invariances=(negated(1, "the normal n",
+                 "The mirror is the same plane whichever side n points to: d - 2 (d . n) n has n in it "
+                 "twice, so its sign cancels."),),
     name="reflect", signature="reflect(d, n)", topic="the mirror direction, d - 2 (d . n) n",
     reference=mirrors.reflect,
     cases=(

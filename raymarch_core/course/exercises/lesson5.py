@@ -7,6 +7,7 @@ import random
 
 from ... import csg
 from ..grading import Case, Exercise, Mistake, fmt
+from .invariances import swapped
 
 
 def _pairs(seed: int = 6):
@@ -19,6 +20,7 @@ def _show(a) -> str:
 
 
 UNION = Exercise(
+    invariances=(swapped(0, 1, "a and b", "Inside either solid is the same either way round: min(a, b)."),),
     name="union", signature="union(a, b)", topic="the union: inside either solid",
     reference=csg.union,
     cases=(
@@ -42,6 +44,7 @@ UNION = Exercise(
 )
 
 INTERSECTION = Exercise(
+    invariances=(swapped(0, 1, "a and b", "Inside both solids is the same either way round: max(a, b)."),),
     name="intersection", signature="intersection(a, b)", topic="the intersection: inside both solids",
     reference=csg.intersection,
     cases=(
@@ -106,6 +109,9 @@ def _smooth(clamp=True, quarter=True, over_k=True, sign=-1.0, base=min):
 
 
 SMOOTH_UNION = Exercise(
+    invariances=(swapped(0, 1, "a and b",
+                 "The blend is symmetric in a and b: the h of one is 1 - h of the other, so "
+                 "mix(b, a, h) - k h (1 - h) is the same either way round."),),
     name="smooth_union", signature="smooth_union(a, b, k)", topic="the smooth union (Quilez's polynomial smin)",
     reference=csg.smooth_union,
     cases=(

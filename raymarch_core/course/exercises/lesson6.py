@@ -21,6 +21,7 @@ from ...shapes import Capsule
 from ...vec import add, dot, length, scale, sub
 from ..grading import Case, Exercise, Mistake, fmt, point_sdf
 from ..guard import WrongReturn, describe, number
+from .invariances import moved_together, negated, swapped
 from .points import points
 
 # --- sdf_capsule ------------------------------------------------------------------------
@@ -43,6 +44,8 @@ def _capsule(clamp=True, squared=True, from_a=True, radius=True):
 
 A, B, R = (-0.5, -0.3, 0.2), (0.6, 0.4, -0.3), 0.35
 CAPSULE = Exercise(
+    invariances=(moved_together("capsule", 1, 2), swapped(1, 2, "its two end points a and b",
+                 "The capsule from a to b is the capsule from b to a.")),
     name="sdf_capsule", signature="sdf_capsule(p, a, b, radius)",
     topic="the capsule: every point within r of the segment a-b",
     reference=sdf_capsule,
@@ -123,6 +126,8 @@ ROUND = Exercise(
 )
 
 ONION = Exercise(
+    invariances=(negated(0, "the child's distance d",
+                 "The shell is the same on both sides of the child's surface: use |d|."),),
     name="op_onion", signature="op_onion(d, thickness)",
     topic="onion: a shell reaching t to either side of the surface, |d| - t",
     reference=op_onion,
@@ -190,6 +195,9 @@ def _repeat_points(seed: int):
 
 UNIT = (1.0, 1.0, 1.0)
 REPEAT = Exercise(
+    invariances=(negated(0, "the point p",
+                 "The copies sit symmetrically about the origin, so -p is in the mirrored cell, at the mirrored place.",
+                 lambda v, a: tuple(-x for x in v)),),
     name="repeat_point", signature="repeat_point(p, period, limit)",
     topic="repetition: the point taken into its own cell, p - period round(p / period)",
     reference=repeat_point,
@@ -240,6 +248,7 @@ def _rates(seed: int):
 
 
 TWIST = Exercise(
+    invariances=(negated(0, "the rate k", "A twist the other way stretches the space as much: use |k| rho."),),
     name="twist_bound", signature="twist_bound(k, rho)",
     topic="the twist's bound: its largest stretch L at radius rho, k radians per unit",
     reference=twist_bound,
