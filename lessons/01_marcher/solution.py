@@ -27,10 +27,11 @@ def pixel_ray(i, j, width, height, fov, forward, right, up):
 
 
 def march(sdf, origin, direction, max_steps, epsilon, max_distance):
+    ox, oy, oz = origin
+    dx, dy, dz = direction
     t = 0.0
     for _ in range(max_steps):
-        p = tuple(origin[k] + t * direction[k] for k in range(3))
-        d = sdf(p)
+        d = sdf((ox + t * dx, oy + t * dy, oz + t * dz))  # the point p = o + t d
         if d < epsilon:
             return t, True
         t += d

@@ -4,13 +4,17 @@ import math
 
 
 def sdf_sphere(p, center, radius):
-    return math.sqrt(sum((p[k] - center[k]) ** 2 for k in range(3))) - radius
+    x, y, z = p[0] - center[0], p[1] - center[1], p[2] - center[2]
+    return math.sqrt(x * x + y * y + z * z) - radius
 
 
 def sdf_box(p, center, half_size):
-    q = [abs(p[k] - center[k]) - half_size[k] for k in range(3)]
-    outside = math.sqrt(sum(max(v, 0.0) ** 2 for v in q))
-    inside = min(max(q), 0.0)
+    qx = abs(p[0] - center[0]) - half_size[0]
+    qy = abs(p[1] - center[1]) - half_size[1]
+    qz = abs(p[2] - center[2]) - half_size[2]
+    ox, oy, oz = max(qx, 0.0), max(qy, 0.0), max(qz, 0.0)
+    outside = math.sqrt(ox * ox + oy * oy + oz * oz)
+    inside = min(max(qx, qy, qz), 0.0)
     return outside + inside
 
 
@@ -25,6 +29,9 @@ def sdf_torus(p, center, major_radius, minor_radius):
 
 
 def transformed(sdf, p, translate, rotation, scale):
-    q = [p[k] - translate[k] for k in range(3)]
-    local = [sum(rotation[row][col] * q[row] for row in range(3)) / scale for col in range(3)]  # R^T q / s
-    return scale * sdf(tuple(local))
+    x, y, z = p[0] - translate[0], p[1] - translate[1], p[2] - translate[2]
+    (a, b, c), (d, e, f), (g, h, i) = rotation
+    local = ((a * x + d * y + g * z) / scale,  # R^T (p - t) / s: the columns of R dotted with p - t
+             (b * x + e * y + h * z) / scale,
+             (c * x + f * y + i * z) / scale)
+    return scale * sdf(local)

@@ -29,12 +29,12 @@ def blinn_phong(n, l, v, shininess):
 
 
 def hard_shadow(sdf, p, n, l, t_max, delta, max_steps):
-    o = tuple(p[k] + delta * n[k] for k in range(3))
+    ox, oy, oz = p[0] + delta * n[0], p[1] + delta * n[1], p[2] + delta * n[2]  # o = p + delta n
     t = delta
     for _ in range(max_steps):
         if t >= t_max:
             return 1.0
-        d = sdf(tuple(o[k] + t * l[k] for k in range(3)))
+        d = sdf((ox + t * l[0], oy + t * l[1], oz + t * l[2]))
         if d < delta / 4:
             return 0.0
         t += d
@@ -42,13 +42,13 @@ def hard_shadow(sdf, p, n, l, t_max, delta, max_steps):
 
 
 def soft_shadow(sdf, p, n, l, t_max, delta, max_steps, k):
-    o = tuple(p[i] + delta * n[i] for i in range(3))
+    ox, oy, oz = p[0] + delta * n[0], p[1] + delta * n[1], p[2] + delta * n[2]  # o = p + delta n
     t = delta
     s = 1.0
     for _ in range(max_steps):
         if t >= t_max:
             break
-        d = sdf(tuple(o[i] + t * l[i] for i in range(3)))
+        d = sdf((ox + t * l[0], oy + t * l[1], oz + t * l[2]))
         if d < delta / 4:
             return 0.0
         s = min(s, k * d / t)

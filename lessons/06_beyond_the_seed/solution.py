@@ -4,11 +4,12 @@ import math
 
 
 def sdf_capsule(p, a, b, radius):
-    pa = [p[k] - a[k] for k in range(3)]
-    ba = [b[k] - a[k] for k in range(3)]
-    h = sum(pa[k] * ba[k] for k in range(3)) / sum(c * c for c in ba)
+    pax, pay, paz = p[0] - a[0], p[1] - a[1], p[2] - a[2]
+    bax, bay, baz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    h = (pax * bax + pay * bay + paz * baz) / (bax * bax + bay * bay + baz * baz)
     h = min(max(h, 0.0), 1.0)
-    return math.sqrt(sum((pa[k] - h * ba[k]) ** 2 for k in range(3))) - radius
+    x, y, z = pax - h * bax, pay - h * bay, paz - h * baz  # from the nearest point of the segment
+    return math.sqrt(x * x + y * y + z * z) - radius
 
 
 def op_round(d, radius):
@@ -41,7 +42,7 @@ def ambient_occlusion(sdf, p, n, samples, step, strength):
     total, weight = 0.0, 0.5
     for i in range(1, samples + 1):
         h = i * step
-        total += weight * (h - sdf([p[k] + h * n[k] for k in range(3)]))
+        total += weight * (h - sdf((p[0] + h * n[0], p[1] + h * n[1], p[2] + h * n[2])))
         weight /= 2
     return min(max(1.0 - strength * total / step, 0.0), 1.0)
 

@@ -88,6 +88,8 @@ def describe(value) -> str:
 
 def number(value, what: str) -> float:
     """``value`` as a float, or WrongReturn saying why it is not one."""
+    if value.__class__ is float and value == value:  # the common case, first: a float, not NaN
+        return value
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise WrongReturn(f"{what} returned {describe(value)}; expected a number")
     if (isinstance(value, int) and abs(value) > 1e300) or (isinstance(value, float) and math.isnan(value)):
@@ -96,6 +98,8 @@ def number(value, what: str) -> float:
 
 
 def vector(value, what: str, size: int = 3) -> tuple[float, ...]:
+    if value.__class__ is tuple and len(value) == size and all(v.__class__ is float and v == v for v in value):
+        return value  # the common case, first: a tuple of floats, none NaN
     if not isinstance(value, tuple | list) or len(value) != size:
         raise WrongReturn(f"{what} returned {describe(value)}; expected {size} numbers, like (x, y, z)")
     return tuple(number(v, f"{what}'s item {k}") for k, v in enumerate(value))

@@ -301,6 +301,9 @@ def _learner_node(node: Node, children: tuple[SDF, ...], mine) -> SDF:
     else:
         combine = fn
     first, rest = children[0], children[1:]
+    if len(rest) == 1:
+        second = rest[0]
+        return lambda x, y, z: _float(combine(first(x, y, z), second(x, y, z)), name)
 
     def folded(x, y, z):
         a = first(x, y, z)
