@@ -4,7 +4,7 @@ checkout and (with --before REV) for another commit beside it, in one run; then 
 of the grader's child process, and `python mymarcher.py` (the six solutions in one file)
 rendering every lesson scene at 160x120.
 
-    python benchmarks/check_speed.py [--before REV] [--runs 3] [--no-marcher]
+    python benchmarks/check_speed.py [--before REV] [--runs 3] [--no-marcher | --only-marcher]
 """
 
 from __future__ import annotations
@@ -66,12 +66,14 @@ def child_start(runs: int = 5) -> float:
     return statistics.median(times)
 
 
-def marcher_time(scratch: Path) -> float:
-    """`python mymarcher.py`, grown with --new and filled with the six solutions' functions."""
-    folder = scratch / "me"
+def marcher_time(scratch: Path, root: Path = ROOT) -> float:
+    """`python mymarcher.py`, grown with --new and filled with the six solutions' functions
+    (those of ``root``, run with ``root``'s package)."""
+    folder = scratch / f"me-{root.name}"
+    env = dict(os.environ, PYTHONPATH=str(root))
     for n in range(1, 7):
-        subprocess.run([sys.executable, "-m", "raymarch_core", "lesson", str(n), "--new", str(folder)], cwd=ROOT,
-                       check=True, stdout=subprocess.DEVNULL)
+        subprocess.run([sys.executable, "-m", "raymarch_core", "lesson", str(n), "--new", str(folder)], cwd=root,
+                       check=True, stdout=subprocess.DEVNULL, env=env)
     path = folder / "mymarcher.py"
     text = path.read_text()
     from raymarch_core.course.mine import MARKER
@@ -82,13 +84,27 @@ def marcher_time(scratch: Path) -> float:
 
     helpers = []
     for folder_name in FOLDERS:
-        for name, source in functions((ROOT / "lessons" / folder_name / "solution.py").read_text()).items():
+        for name, source in functions((root / "lessons" / folder_name / "solution.py").read_text()).items():
             if name in functions(text):
                 text = text.replace(functions(text)[name], source)
             elif source not in helpers:
                 helpers.append(source)
     path.write_text(text.replace(MARKER, "\n\n".join(helpers) + "\n\n\n" + MARKER))
-    return timed([sys.executable, str(path), "160x120"], ROOT, folder)
+    return timed([sys.executable, str(path), "160x120"], root, folder)
+
+
+def reference_time(scratch: Path) -> float:
+    """The same scenes drawn by the project's own marcher (`raymarch render`, both cores), for scale."""
+    from raymarch_core.course.lessons import LESSONS
+
+    scenes = [str(p) for lesson in LESSONS for p in lesson.scenes]
+    out = scratch / "reference"
+    out.mkdir(exist_ok=True)
+    started = time.monotonic()
+    for k, scene in enumerate(scenes):
+        timed([sys.executable, "-m", "raymarch_core", "render", scene, "-o", str(out / f"{k}.png"), "--size",
+               "160x120"], ROOT, ROOT)
+    return time.monotonic() - started
 
 
 def main() -> None:
@@ -96,6 +112,7 @@ def main() -> None:
     parser.add_argument("--before", metavar="REV", help="also time this commit (a git worktree of it)")
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--no-marcher", action="store_true", help="leave out the mymarcher timing")
+    parser.add_argument("--only-marcher", action="store_true", help="leave out the --check timings")
     args = parser.parse_args()
     scratch = Path(tempfile.mkdtemp(prefix="check-speed-"))
     roots = {"this checkout": ROOT}
@@ -105,22 +122,32 @@ def main() -> None:
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         roots = {f"before ({args.before})": worktree, **roots}
     try:
-        rows = {name: [check_time(root, n, args.runs, scratch) for n in range(1, 7)] for name, root in roots.items()}
+        rows = {} if args.only_marcher else {name: [check_time(root, n, args.runs, scratch) for n in range(1, 7)]
+                                              for name, root in roots.items()}
+        marchers = {} if args.no_marcher else {name: marcher_time(scratch, root) for name, root in roots.items()}
     finally:
         if args.before:
             subprocess.run(["git", "worktree", "remove", "--force", str(scratch / "before")], cwd=ROOT, check=False)
     print(f"Machine: {machine()}")
+    if rows:
+        print_checks(rows, args.runs)
+        print(f"\nthe grader's child process, from spawn to its first message: {child_start():.2f} s (median of 5)")
+    if marchers:
+        reference = reference_time(scratch)
+        print(f"\nevery lesson scene at 160x120, drawn by the project's marcher (`raymarch render`): {reference:.1f} s")
+        for name, seconds in marchers.items():
+            print(f"`python mymarcher.py 160x120` (the six solutions), {name}: {seconds:.1f} s, "
+                  f"{seconds / reference:.2f}x the project's")
+
+
+def print_checks(rows: dict, runs: int) -> None:
     print(f"`raymarch lesson N --check` on the lesson's solution, default --size, a cold process each: "
-          f"the first check (an empty output folder), then the median of {args.runs} more:\n")
+          f"the first check (an empty output folder), then the median of {runs} more:\n")
     print("| lesson | " + " | ".join(f"{name}: first, s | {name}: again, s" for name in rows) + " |")
     print("|---|" + "---:|---:|" * len(rows))
     for n in range(1, 7):
         print(f"| {n} | " + " | ".join(f"{times[n - 1][0]:.1f} | {times[n - 1][1]:.1f}" for times in rows.values())
               + " |")
-    print(f"\nthe grader's child process, from spawn to its first message: {child_start():.2f} s (median of 5)")
-    if not args.no_marcher:
-        print(f"`python mymarcher.py 160x120` (the six solutions), every lesson scene: {marcher_time(scratch):.1f} s")
-
 
 if __name__ == "__main__":
     main()

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import re
 
+import pytest
+from conftest import ROOT
+
 from raymarch_core.cli import main
 from raymarch_core.course.lessons import LESSONS
-from raymarch_core.course.workbook import markdown
+from raymarch_core.course.workbook import PairError, markdown
 
 
 def test_the_workbook_has_an_index_and_a_page_per_lesson(workbook):
@@ -39,8 +42,34 @@ def test_long_code_is_folded_and_pairs_align_line_by_line():
     long = "\n".join(f"x{k} = {k}" for k in range(40))
     html = markdown(f"```python\n{long}\n```\n")
     assert html.startswith("<details><summary>python: 40 lines (open)</summary>")
-    html = markdown("```python\na = 1\nb = 2\n```\n\nIn GLSL:\n\n```glsl\nfloat a = 1.0;\n```\n")
+    pair = ("<!-- excerpt: a.py A -->\n```python\na = 1\nb = 2\n```\n<!-- /excerpt -->\n\nIn GLSL:\n\n"
+            "<!-- pair: a.py A -->\n<!-- excerpt: a.glsl A -->\n```glsl\nfloat a = 1.0;\n```\n<!-- /excerpt -->\n")
+    html = markdown(pair)
     assert "<tr><td>a = 1</td><td>float a = 1.0;</td></tr><tr><td>b = 2</td><td></td></tr>" in html
+    assert html.index("<p>In GLSL:</p>") < html.index('<table class="pair">') and "data-pair" not in html
+
+
+def test_only_a_marked_pair_becomes_a_table():
+    """A Python excerpt before a GLSL one is no pair unless the README marks it so: the camera
+    code beside the march's GLSL was such a mistake."""
+    unmarked = ("<!-- excerpt: a.py A -->\n```python\na = 1\n```\n<!-- /excerpt -->\n\n"
+                "<!-- excerpt: a.glsl A -->\n```glsl\nfloat a = 1.0;\n```\n<!-- /excerpt -->\n")
+    assert '<table class="pair">' not in markdown(unmarked)
+    wrong_name = unmarked.replace("<!-- excerpt: a.glsl", "<!-- pair: a.py B -->\n<!-- excerpt: a.glsl")
+    with pytest.raises(PairError, match="names no Python excerpt above it"):
+        markdown(wrong_name)
+    too_far = ("<!-- excerpt: a.py A -->\n```python\na = 1\n```\n<!-- /excerpt -->\n\nOne.\n\nTwo.\n\n"
+               "<!-- pair: a.py A -->\n<!-- excerpt: a.glsl A -->\n```glsl\nfloat a = 1.0;\n```\n<!-- /excerpt -->\n")
+    with pytest.raises(PairError, match="not one after the other"):
+        markdown(too_far)
+
+
+def test_every_lesson_pair_mark_makes_a_table():
+    for lesson in LESSONS:
+        text = (ROOT / "lessons" / lesson.folder / "README.md").read_text()
+        marks = text.count("<!-- pair: ")
+        assert markdown(text).count('<table class="pair">') == marks, lesson.folder
+        assert marks == text.count("```glsl"), f"{lesson.folder}: every GLSL excerpt is paired with its Python"
 
 
 def test_a_rebuild_with_nothing_changed_renders_nothing(workbook, capsys):

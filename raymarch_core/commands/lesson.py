@@ -123,28 +123,14 @@ def grade_once(lesson, path: Path, out: Path, size: tuple[int, int], cache: dict
     report = sandboxed(lesson, path, size)
     if early is not None:
         early.join()
-    print(f"lesson {lesson.number}: grading {path}")
-    shown(report.loading_output, report.loading_more, "    your file printed while loading")
-    for v in report.verdicts:
-        print(f"  {v.exercise.name:<16} {'ok' if v.passed else 'FAILED'}"
-              + ("" if v.summary in ("ok", "FAILED") else f": {v.summary}"))
-        for line in v.lines:
-            print(f"      {'ok    ' if line.passed else 'FAILED'}  {line.text}")
-            shown(line.output, line.more_output, "              it printed")
-        if v.diagnosis:
-            print(f"    diagnosis: {v.diagnosis}")
-        if v.hint:
-            print(f"    hint: {v.hint}")
-        if v.note:
-            print(f"    note: {v.note}")
-    shown(report.stray, report.stray_more, "    written past print, straight to the terminal's file descriptors")
+    from ..course.verdicts import all_passed, report_lines, summary_line
+
+    print("\n".join(report_lines(lesson, str(path), report)))
     crashed = frozenset(v.exercise.name for v in report.verdicts if v.crashed)
     picture_ok = draw(lesson, report, out, size, cache if cache is not None else {}, crashed)
-    passed = sum(v.passed for v in report.verdicts)
-    print(f"{passed} of {len(report.verdicts)} functions passed" + ("" if picture_ok else "; your picture is not "
-                                                                     "the reference's yet"))
+    print(summary_line(report, picture_ok))
     sys.stdout.flush()
-    return 0 if passed == len(report.verdicts) and picture_ok else FAILED
+    return 0 if all_passed(report, picture_ok) else FAILED
 
 
 def reference_beside(lesson, out: Path, size: tuple[int, int], cache: dict):
@@ -161,25 +147,6 @@ def reference_beside(lesson, out: Path, size: tuple[int, int], cache: dict):
                                                           daemon=True)
     process.start()
     return process
-
-
-def shown(lines, more: int, heading: str) -> None:
-    """The learner's own output, marked off from the verdict lines by "| "."""
-    if not lines and not more:
-        return
-    count = f"{len(lines)} lines and more, until it was stopped" if more < 0 else \
-        f"{len(lines) + more} line{'s' if len(lines) + more != 1 else ''}"
-    print(f"{heading} ({count}):")
-    indent = " " * (len(heading) - len(heading.lstrip()) + 2)
-    for text in lines:
-        print(f"{indent}| {printable(text)}")
-    if more:
-        print(f"{indent}({'more lines' if more < 0 else f'{more} more line' + 's' * (more != 1)} not shown)")
-
-
-def printable(text: str) -> str:
-    """A printed line as the terminal should show it: no control characters, no escapes."""
-    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def draw(lesson, report, out: Path, size: tuple[int, int], cache: dict,
@@ -206,24 +173,7 @@ def draw(lesson, report, out: Path, size: tuple[int, int], cache: dict,
     out.mkdir(parents=True, exist_ok=True)
     written = write_pixels(panel(reference, yours, scenes[0].render.max_steps, captions), out / "check.png",
                            ("R", "G", "B"))
-    w, h = size
-    print(f"  picture: {written} (above: the reference | yours; below: the difference | the steps)")
-    shown(report.picture_output, report.picture_more, "    your functions printed while drawing")
-    if yours is None:
-        print(f"    yours: none: {why}")
-    elif over == 0:
-        print(f"    every one of the {w * h} pixels agrees with the reference's to 1/255")
-    else:
-        print(f"    {over} of {w * h} pixels differ by more than 1/255 (black in the difference: equal; red to "
-              "yellow: 1/255 to 2/255 and more; magenta: one hits where the other misses)")
-    if crashed:
-        print(f"    left out of the picture: your {', '.join(sorted(crashed))} (it failed above; the project's "
-              "takes its place)")
-    drawn = "drawn" if yours is not None else "to be drawn"
-    if report.yours:
-        print(f"    {drawn} with your {', '.join(report.yours)}"
-              + (f"; the project's {', '.join(report.project)}" if report.project else ""))
-    else:
-        print(f"    {drawn} with the project's {', '.join(report.project)} only: each function you write takes "
-              "its place")
+    from ..course.verdicts import picture_lines
+
+    print("\n".join(picture_lines(report, size, over, why, crashed, str(written))))
     return yours is not None and over == 0 and not crashed

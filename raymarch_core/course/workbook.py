@@ -93,7 +93,7 @@ def _markdown():
 
 def markdown(text: str) -> str:
     """A README as HTML: markdown-it-py, then pictures as figures, pairs aligned, long code folded."""
-    body = _markdown().render(re.sub(r"<!--.*?-->\n?", "", text, flags=re.S))
+    body = _markdown().render(re.sub(r"<!--.*?-->\n?", "", mark_pairs(text), flags=re.S))
     body = re.sub(r'href="(?:\.\./)?(0\d_\w+)/README\.md"', r'href="../\1/index.html"', body)
     body = re.sub(r'<p><img src="([^"]+)" alt="([^"]*)" /></p>',
                   lambda m: f'<figure class="picture"><img src="{m.group(1)}" alt="{m.group(2)}">'
@@ -104,23 +104,54 @@ def markdown(text: str) -> str:
 CODE = re.compile(r'<pre><code class="language-(\w+)">(.*?)</code></pre>', re.S)
 
 
+PAIR = re.compile(r"<!-- pair: (\S+) ([\w.]+) -->\n(?=<!-- excerpt: \S+ [\w.]+ -->\n```glsl\n)")
+"""A README marks a GLSL excerpt as the counterpart of a Python one, named by its file and
+name, on the line before it: ``<!-- pair: raymarch_core/march.py march -->``."""
+
+
+class PairError(ValueError):
+    """A README's pair mark names no Python excerpt of that README."""
+
+
+def mark_pairs(text: str) -> str:
+    """The README with each marked pair's two excerpts tagged (``<div data-pair>``, start and
+    end, numbered), for ``side_by_side``; only marked pairs become tables."""
+    edits = []  # (start, end, what goes there)
+    for n, m in enumerate(PAIR.finditer(text), 1):
+        at = text.rfind(f"<!-- excerpt: {m.group(1)} {m.group(2)} -->\n```python\n", 0, m.start())
+        if at < 0:
+            raise PairError(f"the pair mark {m.group(0).strip()} names no Python excerpt above it")
+        edits += [(at, at, f'<div class="pair-start" data-pair="{n}"></div>\n\n'),
+                  (m.start(), m.end(), f'<div class="pair-end" data-pair="{n}"></div>\n\n')]
+    for start, end, what in sorted(edits, reverse=True):
+        text = text[:start] + what + text[end:]
+    return text
+
+
 def side_by_side(body: str) -> str:
-    """A Python excerpt followed (after at most one paragraph, and one quoted note of how the
-    learner's function differs) by its GLSL counterpart: one table, a row a line, so that both
-    wrap together and line k of one faces line k of the other."""
-    pair = re.compile(r'<pre><code class="language-python">((?:(?!</code>).)*)</code></pre>\s*'
+    """A Python excerpt and the GLSL excerpt the README marks as its pair (between them at most
+    one quoted note of how the learner's function differs, and one paragraph): one table, a
+    row a line, so that both wrap together and line k of one faces line k of the other."""
+    pair = re.compile(r'<div class="pair-start" data-pair="(\d+)"></div>\s*'
+                      r'<pre><code class="language-python">((?:(?!</code>).)*)</code></pre>\s*'
                       r'((?:<blockquote>(?:(?!</blockquote>).)*</blockquote>\s*)?(?:<p>(?:(?!</p>).)*</p>\s*)?)'
-                      r'<pre><code class="language-glsl">(.*?)</code></pre>', re.S)
+                      r'<div class="pair-end" data-pair="\1"></div>\s*'
+                      r'<pre><code class="language-glsl">((?:(?!</code>).)*)</code></pre>', re.S)
 
     def table(m: re.Match) -> str:
-        python, note, glsl = m.group(1).rstrip("\n").split("\n"), m.group(2) or "", m.group(3).rstrip("\n").split("\n")
+        python, note, glsl = m.group(2).rstrip("\n").split("\n"), m.group(3) or "", m.group(4).rstrip("\n").split("\n")
         rows = "".join(f"<tr><td>{a}</td><td>{b}</td></tr>"
                        for a, b in zip(python + [""] * (len(glsl) - len(python)),
                                        glsl + [""] * (len(python) - len(glsl)), strict=True))
         return (f'{note}<table class="pair"><tr><th>Python (the reference)</th><th>GLSL (the fast path)</th></tr>'
                 f"{rows}</table>")
 
-    return pair.sub(table, body)
+    body = pair.sub(table, body)
+    left = re.search(r'<div class="pair-(?:start|end)" data-pair="(\d+)"></div>', body)
+    if left:
+        raise PairError(f"pair {left.group(1)}: its Python and GLSL excerpts are not one after the other (at most a "
+                        "quoted note and one paragraph between them)")
+    return body
 
 
 def fold(body: str) -> str:
