@@ -139,14 +139,25 @@ def reference_beside(lesson, out: Path, size: tuple[int, int], cache: dict):
     import multiprocessing
     import os
 
-    from ..course.lessons import reference_picture
 
     if "reference" in cache or not hasattr(os, "fork") or (os.cpu_count() or 1) < 2:
         return None
-    process = multiprocessing.get_context("fork").Process(target=reference_picture, args=(lesson, size, out),
+    process = multiprocessing.get_context("fork").Process(target=_quietly_drawn, args=(lesson, size, out),
                                                           daemon=True)
     process.start()
     return process
+
+
+def _quietly_drawn(lesson, size: tuple[int, int], out: Path) -> None:
+    """reference_picture in the forked process: stopped without a word when the check ends
+    early (a file that does not load, Ctrl+C), since the grader says what happened."""
+    import signal
+
+    from ..course.lessons import reference_picture
+
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    reference_picture(lesson, size, out)
 
 
 def draw(lesson, report, out: Path, size: tuple[int, int], cache: dict,

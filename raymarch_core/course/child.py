@@ -25,6 +25,7 @@ import signal
 import sys
 import traceback
 from pathlib import Path
+from types import ModuleType
 
 SHOWN = 20
 """Lines of a call's printed output that the grader shows."""
@@ -103,23 +104,39 @@ def main(argv: list[str]) -> None:
 
     for number in (signal.SIGINT, signal.SIGTERM, signal.SIGALRM):
         signal.signal(number, signal.SIG_DFL)
-    from .exercises import EXERCISES
-    from .grading import collect
-    from .lessons import LESSONS, ExerciseError, load_exercise, project_functions
+    from . import exercises, grading, lessons  # noqa: F401 - imported before the clock of loading starts
 
     limit_memory()
     capture = Capture(send)
     sys.stdout = sys.stderr = capture
     send({"ready": True})
+    graded = grade_job(job, send, capture)
+    if graded is None:
+        return
+    command = json.loads(commands.readline() or b"{}")
+    if "draw" in command:
+        send({"drawing": True})
+        send(draw_job(job, graded, command, capture))
+
+
+def grade_job(job: dict, send, capture: Capture) -> ModuleType | None:
+    """Load the learner's file and call each function of ``job`` at every one of the grader's
+    calls, saying each outcome through ``send``; the module, or None when it did not load.
+    The child process runs this, and so does the page's worker (course/inpage.py)."""
+    from . import wire
+    from .exercises import EXERCISES
+    from .grading import collect
+    from .lessons import ExerciseError, load_exercise, project_functions
+
     lesson, path = int(job["lesson"]), Path(job["path"])
     try:
         module = load_exercise(path)
     except ExerciseError as err:
         send({"load_error": str(err)})
-        return
+        return None
     except BaseException as err:
         send({"load_error": f"{path}: it does not load: {type(err).__name__}"})
-        return
+        return None
     exercises = {ex.name: ex for ex in EXERCISES[lesson]}
     send({"loaded": [name for name in exercises if callable(getattr(module, name, None))],
           "more_output": capture.more()})
@@ -140,11 +157,15 @@ def main(argv: list[str]) -> None:
             send({"escaped": f"{name} raised {type(err).__name__}, which the grader does not catch as an "
                              "error (a BaseException): raise an Exception, or return a value"})
     send({"graded": True})
-    command = json.loads(commands.readline() or b"{}")
-    if "draw" not in command:
-        return
-    send({"drawing": True})
-    send(draw(LESSONS[lesson - 1], module, path, tuple(command["draw"]), frozenset(command["crashed"]), capture))
+    return module
+
+
+def draw_job(job: dict, module: ModuleType, command: dict, capture: Capture) -> dict:
+    """The grader's "draw" command carried out: the check picture with the learner's functions."""
+    from .lessons import LESSONS
+
+    return draw(LESSONS[int(job["lesson"]) - 1], module, Path(job["path"]), tuple(command["draw"]),
+                frozenset(command["crashed"]), capture)
 
 
 def draw(lesson, module, path: Path, size: tuple[int, int], crashed: frozenset[str], capture) -> dict:

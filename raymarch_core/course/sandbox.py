@@ -182,9 +182,12 @@ class Child:
         shutil.rmtree(self.folder, ignore_errors=True)
 
 
-def check(lesson, path: Path, size: tuple[int, int] | None) -> Report:
+def check(lesson, path: Path, size: tuple[int, int] | None, start=None) -> Report:
     """Grade the learner's file for this lesson in child processes; draw the check scene
-    at ``size`` (None: no picture).  A file that cannot load raises ExerciseError."""
+    at ``size`` (None: no picture).  A file that cannot load raises ExerciseError.
+    ``start(job)`` makes each child (default: a ``Child`` process; the page's worker gives
+    one that runs the learner's code in its own interpreter, course/inpage.py)."""
+    start = start or Child
     started = time.monotonic()
     exercises = EXERCISES[lesson.number]
     names = [ex.name for ex in exercises]
@@ -197,7 +200,7 @@ def check(lesson, path: Path, size: tuple[int, int] | None) -> Report:
     stray: list[str] = []
     stray_more = 0
     for _ in range(len(names) + 2):  # a fresh child after each one that died or was stopped
-        child = Child({"lesson": lesson.number, "path": str(path), "exercises": remaining})
+        child = start({"lesson": lesson.number, "path": str(path), "exercises": remaining})
         try:
             remaining, drawn = _talk(child, lesson, path, size, remaining, outcomes, ended, report, exercises)
         finally:
