@@ -233,6 +233,10 @@ def build_parser() -> argparse.ArgumentParser:
     workbook.add_argument("-o", "--out", required=True, help="output folder")
     workbook.add_argument("--size", default="320x240", metavar="WxH",
                           help="size of the pictures and of the live canvases (default 320x240)")
+    workbook.add_argument("--serve", action="store_true",
+                          help="then serve DIR on 127.0.0.1 and print the URL (the exercise panels need it: Pyodide "
+                               "cannot load from file://)")
+    workbook.add_argument("--port", type=int, default=8000, help="the port for --serve (default 8000; 0: any free one)")
     workbook.set_defaults(run=run_workbook)
 
     preview = sub.add_parser("preview", help="open the scene in a live window (moderngl-window)",

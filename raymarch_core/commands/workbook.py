@@ -35,4 +35,36 @@ def run_workbook(args: argparse.Namespace) -> int:
     started = time.monotonic()
     pages = build(out, args.size, pictures, echo=print)
     print(f"workbook: {pages[0]} and {len(pages) - 1} lesson pages in {time.monotonic() - started:.1f} s")
+    if getattr(args, "serve", False):
+        serve(out, args.port)
     return FAILED if failed else 0
+
+
+def serve(folder: Path, port: int) -> None:
+    """DIR on http://127.0.0.1:PORT/ until Ctrl+C, with the types Pyodide's files need."""
+    server = make_server(folder, port)
+    print(f"serving {folder} at http://127.0.0.1:{server.server_address[1]}/ (Ctrl+C stops)", flush=True)
+    try:
+        server.serve_forever()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.server_close()
+
+
+def make_server(folder: Path, port: int):
+    import functools
+    import http.server
+
+    types = {**http.server.SimpleHTTPRequestHandler.extensions_map, ".mjs": "text/javascript",
+             ".js": "text/javascript", ".wasm": "application/wasm", ".zip": "application/zip"}
+
+    class Handler(http.server.SimpleHTTPRequestHandler):
+        def __init__(self, *args, **kwargs):
+            self.extensions_map = types
+            super().__init__(*args, **kwargs)
+
+        def log_message(self, format, *args):
+            pass
+
+    return http.server.ThreadingHTTPServer(("127.0.0.1", port), functools.partial(Handler, directory=str(folder)))

@@ -206,7 +206,7 @@ def rgba(frame: Frame) -> bytes:
     return bytes(out)
 
 
-def page_check(number: int, text: str, width: int, height: int, replay: str = "") -> str:
+def page_check(number: int, text: str, width: int, height: int, replay: str = "", seconds: float = 10.0) -> str:
     """The worker's entry (web/worker.js): check() with JSON in and out, each message the
     grading says posted to the page as it is said ({"said": message, "child": k}, k
     counting the children of this check, the replayed ones first)."""
@@ -214,6 +214,8 @@ def page_check(number: int, text: str, width: int, height: int, replay: str = ""
     import json
 
     import js  # Pyodide's bridge to the worker's global scope
+
+    os.environ["RAYMARCH_GRADER_SECONDS"] = f"{seconds:g}"  # the page's limit, in the verdict's words
 
     streams = json.loads(replay) if replay else []
     children = [-1]

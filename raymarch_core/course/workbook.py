@@ -27,9 +27,15 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..paths import code_hash
+from .exercises import EXERCISES
 from .lessons import LESSONS
 
 STYLE = """
+section.exercise{border-top:3px solid #ccc;margin-top:2.5rem;padding-top:.5rem}
+section.exercise .editor{border:1px solid #bbb;max-height:32rem;overflow:auto;font-size:13px}
+section.exercise pre.verdict{white-space:pre-wrap;min-height:2rem}
+section.exercise canvas{width:640px;max-width:100%;image-rendering:pixelated;background:#282828}
+.exercise-status{font-style:italic}
 body{font:16px/1.55 system-ui,sans-serif;max-width:64rem;margin:2rem auto;padding:0 1rem;color:#222}
 pre{background:#f5f5f4;padding:.7rem;overflow:auto;font-size:13px;line-height:1.45}
 code{font-family:ui-monospace,SFMono-Regular,Menlo,monospace}
@@ -301,10 +307,44 @@ def with_live_figures(text: str) -> str:
 
 # --- the pages -------------------------------------------------------------------------
 
-def page(title: str, body: str, nav: str, live: bool = False) -> str:
+SERVE_LINE = ("The exercises need the pages served: raymarch workbook -o DIR --serve (opened from a file, the page "
+              "keeps its text, pictures and live scenes).")
+LOADER = ("<script>if (location.protocol !== 'file:') {{ const s = document.createElement('script'); "
+          "s.type = 'module'; s.src = '{src}'; document.body.append(s); }}</script>\n")
+"""The panel's module, loaded only where it can be: a module script from file:// is refused
+with a console error, and the page's one line says what to do instead."""
+
+
+def exercise_panel(lesson) -> str:
+    """The lesson's exercise panel: the editor, Check, the verdict and the check picture
+    (assets/exercise.js fills it; from file:// it says the one line and stays closed)."""
+    from .guard import grader_seconds
+
+    names = ", ".join(f"<code>{html.escape(ex.signature)}</code>" for ex in EXERCISES[lesson.number])
+    return (f'\n<section class="exercise" data-lesson="{lesson.number}" data-seconds="{grader_seconds():g}">'
+            f"<h2>Your turn: lesson {lesson.number}'s exercise in this page</h2>"
+            f"<p>Write {names} below; Check grades them with the project's own grader, running in this page "
+            f"(Pyodide), as <code>raymarch lesson {lesson.number} --check exercise.py</code> does. Your text is saved "
+            "in this browser as you type.</p>"
+            f'<p class="exercise-status">{SERVE_LINE}</p>'
+            '<div class="exercise-body" hidden><div class="editor"></div>'
+            '<p class="buttons"><button data-do="check">Check</button> <button data-do="reset">Reset to the stub'
+            '</button> <button data-do="undo" disabled>Undo the reset</button> <button data-do="download">Download'
+            '</button> <label>Open a file <input type="file" accept=".py"></label> '
+            '<button data-do="corrupted" hidden>Download the damaged save</button></p>'
+            '<pre class="verdict"></pre>'
+            '<canvas class="check-picture" width="640" height="480"></canvas>'
+            "<p>Above: the reference | yours; below: the difference | your march's steps.</p></div></section>\n")
+
+
+def page(title: str, body: str, nav: str, live: bool = False, panel: bool = False) -> str:
     script = '<script src="../live.js"></script>\n' if live else ""
+    if panel:
+        script += LOADER.format(src="../assets/exercise.js")
+
     return (f'<!doctype html>\n<html lang="en"><head><meta charset="utf-8">'
-            f'<meta name="viewport" content="width=device-width, initial-scale=1"><title>{html.escape(title)}</title>'
+            f'<meta name="viewport" content="width=device-width, initial-scale=1">'
+            f'<link rel="icon" href="data:,"><title>{html.escape(title)}</title>'
             f"<style>{STYLE}</style></head>\n<body>\n<nav>{nav}</nav>\n{body}\n{CHECK}\n{script}</body></html>\n")
 
 
@@ -337,6 +377,9 @@ def build(out: Path, size: str = "320x240", pictures: Callable[[Path, Path], Non
             copy_tree(cache.folder(f"diagram {name}", lambda where, make=make, f=folder, n=name:
                                    make(where / f / "images" / n)), out)
     shutil.copyfile(Path(__file__).with_name("live.js"), out / "live.js")
+    from .assets import install
+
+    exercises = install(out, out / ".cache", echo)
     scene_files = {p.stem: p for p in lesson_scenes()}
     pages = []
     for lesson in LESSONS:
@@ -359,15 +402,41 @@ def build(out: Path, size: str = "320x240", pictures: Callable[[Path, Path], Non
             nav += f' · <a href="../{LESSONS[lesson.number].folder}/index.html">next</a>'
         text = with_live_figures((lesson.path / "README.md").read_text())
         body = markdown(text).replace("<p>LIVE-FIGURES-HERE</p>", "\n".join(figures))
+        if exercises:
+            body += exercise_panel(lesson)
         target = folder / "index.html"
-        write_text(target, page(f"Lesson {lesson.number}: {lesson.title}", body, nav, live=True))
+        write_text(target, page(f"Lesson {lesson.number}: {lesson.title}", body, nav, live=True,
+                                panel=exercises))
         pages.append(target)
-    write_text(out / "index.html", index_page())
+    write_text(out / "index.html", index_page(exercises))
     echo(f"  renders: {cache.made} made, {cache.reused} reused from {out / '.cache'}")
     return [out / "index.html", *pages]
 
 
-def index_page() -> str:
+PROGRESS = """<script>
+(function () {  // each exercise's state from the last check in this browser (assets/exercise.js saves it)
+  let all = {};
+  try { all = JSON.parse(localStorage.getItem("raymarch:progress") || "{}") || {}; } catch (err) { all = {}; }
+  document.querySelectorAll("ul.progress").forEach((list) => {
+    const got = all[list.dataset.lesson] || {};
+    list.querySelectorAll("li").forEach((item) => {
+      const value = got[item.dataset.name];
+      item.dataset.state = value === true ? "passed" : value === false ? "failed" : "not tried";
+      item.querySelector(".state").textContent = item.dataset.state;
+    });
+  });
+})();
+</script>
+"""
+
+
+def progress_list(lesson) -> str:
+    items = "".join(f'<li data-name="{ex.name}"><code>{ex.name}</code>: <span class="state">not tried</span></li>'
+                    for ex in EXERCISES[lesson.number])
+    return f'<ul class="progress" data-lesson="{lesson.number}">{items}</ul>'
+
+
+def index_page(exercises: bool = False) -> str:
     items = []
     for lesson in LESSONS:
         first = lesson.cover or lesson.scenes[0].stem
@@ -376,9 +445,10 @@ def index_page() -> str:
                      f'</a><div><a href="{lesson.folder}/index.html">'
                      f"<strong>Lesson {lesson.number}: {html.escape(lesson.title)}</strong></a> "
                      + (f"(<em>{html.escape(lesson.french)}</em>)" if lesson.french else "")
-                     + f"<br>You will {LEARN[lesson.number]}.</div></li>")
+                     + f"<br>You will {LEARN[lesson.number]}."
+                     + (progress_list(lesson) if exercises else "") + "</div></li>")
     body = ("<h1>The ray-marching workbook</h1>\n<p>Sphere tracing signed distance functions, lesson by lesson. "
             "Every scene runs live in its page, in WebGL2, with the very shader the gl engine compiles, beside the "
             "pure-Python reference's picture; every picture and diagram is drawn by the code as it is.</p>\n"
             f'<ol class="lessons">{"".join(items)}</ol>')
-    return page("The ray-marching workbook", body, "")
+    return page("The ray-marching workbook", body + (PROGRESS if exercises else ""), "")
