@@ -15,8 +15,13 @@ BLENDER_STAMP := $(BLENDER_VENV)/.installed
 BLENDER_LOCK  := constraints/blender.txt
 # make extension PLATFORMS=linux-x64,windows-x64,macos-arm64,macos-x64: one zip with every wheel
 PLATFORMS ?= linux-x64
+# The workbook's exercise panel runs the package in Pyodide, whose Python is 3.13: CI also runs
+# the main suite under 3.13 (make test-py313), through the same lock.
+PYTHON313 ?= $(shell for p in $$(ls $${PYENV_ROOT:-$$HOME/.pyenv}/versions/3.13*/bin/python3.13 2>/dev/null) $$(command -v python3.13); do "$$p" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 13))' 2>/dev/null && echo "$$p" && break; done)
+VENV313   := .venv313
+STAMP313  := $(VENV313)/.installed-$(shell echo $(EXTRAS) | tr , -)
 
-.PHONY: demo test lint bench blender-env extension clean
+.PHONY: demo test test-py313 lint bench blender-env extension clean
 
 demo: $(STAMP)
 	$(BIN)/raymarch
@@ -26,6 +31,20 @@ test: $(STAMP) $(BLENDER_STAMP)
 	$(BIN)/ruff check raymarch_core tests benchmarks tools blender_addon
 	$(BIN)/python -m pytest -n 2
 	$(BLENDER_VENV)/bin/python -m pytest -n 2 tests/blender
+
+# PY313_TESTS: all of the main suite by default; CI runs the part Pyodide's Python runs (the
+# reference, the loader, the grader), since the whole suite twice would double its time.
+PY313_TESTS ?= tests
+test-py313: $(STAMP313)
+	@tools/install-system.sh $(PYTHON)
+	$(VENV313)/bin/python -m pytest -n 2 $(PY313_TESTS)
+
+$(STAMP313): pyproject.toml $(LOCK)
+	@test -n "$(PYTHON313)" || { echo "error: no Python 3.13 (pyenv install 3.13, or PYTHON313=/path/to/python3.13)" >&2; exit 1; }
+	$(PYTHON313) -m venv $(VENV313)
+	$(VENV313)/bin/python -m pip install --quiet -c $(LOCK) --upgrade pip
+	$(VENV313)/bin/python -m pip install --quiet -c $(LOCK) -e ".[$(EXTRAS)]"
+	@touch $@
 
 blender-env: $(BLENDER_STAMP)
 
@@ -52,4 +71,4 @@ $(STAMP): pyproject.toml $(LOCK)
 	@touch $@
 
 clean:
-	rm -rf $(VENV) $(BLENDER_VENV) out dist .pytest_cache .hypothesis
+	rm -rf $(VENV) $(VENV313) $(BLENDER_VENV) out dist .pytest_cache .hypothesis

@@ -60,11 +60,10 @@ def wait(browser, expression: str, seconds: float = 120.0):
 
 
 def open_lesson(browser, site: str, number: int, fresh: bool = True) -> None:
-    url = f"{site}/{LESSONS[number - 1].folder}/index.html"
-    browser.goto(url)
-    if fresh:
+    if fresh:  # from the contents page, which has no panel to start
+        browser.goto(f"{site}/index.html")
         browser.evaluate("localStorage.clear()")
-        browser.goto(url)
+    browser.goto(f"{site}/{LESSONS[number - 1].folder}/index.html")
     wait(browser, "document.querySelector('.exercise-status').textContent.startsWith('Ready')")
 
 

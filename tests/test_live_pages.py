@@ -51,7 +51,7 @@ def test_every_canvas_matches_the_reference_and_the_page_is_clean(lesson, workbo
         assert browser.evaluate(f"raymarch.source({json.dumps(name)})") == page_source(scene, Setting.of(scene))
     loaded, total = map(int, browser.evaluate("document.body.dataset.images").split("/"))
     assert loaded == total and total >= 3 * len(names) + 1, f"{lesson.folder}: {loaded} of {total} images decoded"
-    for href in re.findall(r'href="([^"#]+)"', page.read_text()):
+    for href in re.findall(r'href="(?!data:)([^"#]+)"', page.read_text()):
         assert (page.parent / href).resolve().exists(), f"{lesson.folder}: the link {href} leads nowhere"
     assert browser.evaluate("window.pageErrors || []") == [] and browser.console == [], browser.console
 

@@ -3,7 +3,7 @@
 # missing (Debian/Ubuntu package names).
 #   tools/check-system.sh PYTHON          Python 3.11+ with venv (fails without)
 #   tools/check-system.sh PYTHON --gl     also the EGL/Mesa libraries of the gl engine
-#   tools/check-system.sh PYTHON --gl --window   and Xvfb, xdotool and Chromium, for the window and browser tests
+#   tools/check-system.sh PYTHON --gl --window   and Xvfb, xdotool, Chromium and npm, for the window and browser tests
 python="${1:-python3.11}"
 missing=0
 if ! command -v "$python" >/dev/null 2>&1; then
@@ -37,6 +37,7 @@ if [ "${3:-}" = "--window" ]; then
     command -v Xvfb >/dev/null 2>&1 || need="$need xvfb"
     command -v xdotool >/dev/null 2>&1 || need="$need xdotool"
     command -v chromium >/dev/null 2>&1 || need="$need chromium"
+    command -v npm >/dev/null 2>&1 || need="$need nodejs npm"  # the workbook's editor is bundled with npm
     if [ -n "$need" ]; then
         echo "error: the preview's window tests and the workbook's browser test need:$need" >&2
         echo "       install them with: sudo apt-get install$need" >&2

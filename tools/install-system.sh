@@ -9,6 +9,7 @@ set -eu
 cd "$(dirname "$0")/.."
 python="${1:-python3.11}"
 PACKAGES="libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libglx-mesa0 xvfb xdotool chromium"
+command -v npm >/dev/null 2>&1 || PACKAGES="$PACKAGES nodejs npm"  # npm bundles the workbook's editor
 CHECK="--gl --window"
 if [ "${2:-}" = "--base" ]; then
     PACKAGES=""
