@@ -200,24 +200,17 @@ def collect(exercise: Exercise, learner: Callable, path: Path | None = None,
     with the reference (the rest would only repeat it), and the named cases are called
     again.  ``watch(k)`` is told before call k."""
     k = 0
-    for call in calls(exercise):
-        if watch is not None:
-            watch(k)
-        k += 1
-        outcome = attempt(exercise, learner, call.args, path)
-        yield outcome
-        if outcome.failure or outcome.not_written:
-            return
-        if call.point and not agrees(exercise, outcome, call.args):
-            break
-    for call in again_calls(exercise):
-        if watch is not None:
-            watch(k)
-        k += 1
-        outcome = attempt(exercise, learner, call.args, path)
-        yield outcome
-        if outcome.failure or outcome.not_written:
-            return
+    for part in (calls(exercise), again_calls(exercise)):
+        for call in part:
+            if watch is not None:
+                watch(k)
+            k += 1
+            outcome = attempt(exercise, learner, call.args, path)
+            yield outcome
+            if outcome.failure or outcome.not_written:
+                return
+            if call.point and not agrees(exercise, outcome, call.args):
+                break  # on to the named cases again
 
 
 def attempt(exercise: Exercise, learner: Callable, args: tuple, path: Path | None) -> Outcome:
