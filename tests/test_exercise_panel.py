@@ -234,3 +234,52 @@ def test_an_offline_build_leaves_the_panel_out_in_one_line(workbook, tmp_path):
     page = (out / LESSONS[0].folder / "index.html").read_text()
     assert 'class="exercise"' not in page and "assets/exercise.js" not in page
     assert not (out / "assets").exists()
+
+
+def test_download_all_is_one_mymarcher_the_command_grades(site, browser, tmp_path):
+    open_lesson(browser, site, 5)
+    type_answer(browser, solution(5))
+    open_lesson(browser, site, 1, fresh=False)
+    type_answer(browser, solution(1) + "\n\nMY_OWN_CONSTANT = 3\n")
+    for old in browser.downloads.glob("*"):
+        old.unlink()
+    browser.evaluate("document.querySelector('[data-do=all]').click()")
+    target = browser.downloads / "mymarcher.py"
+    deadline = time.monotonic() + 60
+    while not target.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    mine = tmp_path / "mymarcher.py"
+    shutil.copyfile(target, mine)
+    passed = subprocess.run([sys.executable, "-m", "raymarch_core", "lesson", "5", "--check", str(mine), "-o",
+                             str(tmp_path / "out")], capture_output=True, text=True, cwd=ROOT)
+    assert passed.returncode == 0 and "4 of 4 functions passed" in passed.stdout, passed.stdout + passed.stderr
+    assert "MY_OWN_CONSTANT = 3" in mine.read_text()  # the learner's own top-level names come along
+    stubs = subprocess.run([sys.executable, "-m", "raymarch_core", "lesson", "2", "--check", str(mine), "-o",
+                            str(tmp_path / "out")], capture_output=True, text=True, cwd=ROOT)
+    assert stubs.returncode == 1 and "not written yet" in stubs.stdout  # lessons never saved: their stubs
+
+
+@pytest.mark.parametrize("harm,words", [("missing", "pyodide/pyodide.asm.wasm: 404"),
+                                        ("damaged", "pyodide/python_stdlib.zip: its checksum does not match")])
+def test_pyodide_failing_to_load_is_one_line_and_the_page_keeps_working(workbook, tmp_path, harm, words):
+    broken = tmp_path / "site"
+    shutil.copytree(workbook, broken, ignore=shutil.ignore_patterns(".cache"))
+    if harm == "missing":
+        (broken / "assets" / "pyodide" / "pyodide.asm.wasm").unlink()
+    else:
+        stdlib = broken / "assets" / "pyodide" / "python_stdlib.zip"
+        data = bytearray(stdlib.read_bytes())
+        data[len(data) // 2] ^= 0xFF
+        stdlib.write_bytes(bytes(data))
+    server = make_server(broken, 0)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        with Browser() as b:
+            b.goto(f"http://127.0.0.1:{server.server_address[1]}/{LESSONS[0].folder}/index.html")
+            status = wait(b, "(() => { const s = document.querySelector('.exercise-status').textContent; "
+                             "return s.startsWith('the grader did not load') ? s : ''; })()")
+            assert "\n" not in status and words in status, status
+            assert b.evaluate("Object.keys(raymarch.scenes).length") >= 1  # the live scenes still run
+    finally:
+        server.shutdown()
+        server.server_close()

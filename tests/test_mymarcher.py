@@ -16,8 +16,8 @@ from learner import functions, solution
 
 from raymarch_core.cli import main
 from raymarch_core.course.exercises import EXERCISES
-from raymarch_core.course.lessons import LESSONS, load_exercise
-from raymarch_core.course.mine import MARKER, assemble, is_stub
+from raymarch_core.course.lessons import LESSONS, ExerciseError, load_exercise
+from raymarch_core.course.mine import MARKER, assemble, assembled, is_stub
 from raymarch_core.course.panel import differing
 from raymarch_core.render import render
 from raymarch_core.scene import load_scene
@@ -163,3 +163,17 @@ def test_watch_grades_again_at_each_save(tmp_path):
     finally:
         process.terminate()
         process.wait(timeout=30)
+
+
+def test_the_pages_download_all_assembles_one_file_the_command_grades(tmp_path):
+    """mine.assembled, behind the page's "Download all": the learner's texts where saved,
+    the stubs elsewhere, in the growing file's layout."""
+    text = assembled({5: (ROOT / "lessons" / "05_csg" / "solution.py").read_text()})
+    assert text.count(MARKER) == 1 and text.index("# --- Lesson 1:") < text.index("# --- Lesson 6:")
+    path = tmp_path / "mymarcher.py"
+    path.write_text(text)
+    run = subprocess.run([sys.executable, "-m", "raymarch_core", "lesson", "5", "--check", str(path), "-o",
+                          str(tmp_path / "out")], capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 0, run.stdout + run.stderr
+    with pytest.raises(ExerciseError, match="lesson 2's text: line 1"):
+        assembled({2: "def sdf_sphere(:\n"})

@@ -17,6 +17,7 @@ from __future__ import annotations
 import base64
 import hashlib
 import io
+import json
 import os
 import shutil
 import subprocess
@@ -51,8 +52,11 @@ def install(out: Path, cache: Path, echo=lambda text: None) -> bool:
         return False
     shutil.rmtree(target, ignore_errors=True)
     (target / "pyodide").mkdir(parents=True)
+    manifest = {}
     for name in PYODIDE_FILES:
         shutil.copyfile(pyodide / name, target / "pyodide" / name)
+        manifest[name] = hashlib.sha256((target / "pyodide" / name).read_bytes()).hexdigest()
+    (target / "pyodide" / "manifest.json").write_text(json.dumps(manifest, indent=1))
     shutil.copyfile(editor, target / "editor.js")
     for name in ("worker.js", "exercise.js"):
         shutil.copyfile(WEB / name, target / name)

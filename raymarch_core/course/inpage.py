@@ -234,6 +234,19 @@ def page_check(number: int, text: str, width: int, height: int, replay: str = ""
     return json.dumps(result)
 
 
+def page_marcher(texts: str) -> str:
+    """The worker's "Download all": {"text": mymarcher.py} from a JSON object of each
+    lesson's saved text, or {"error": the one line}."""
+    import json
+
+    from .mine import assembled
+
+    try:
+        return json.dumps({"text": assembled({int(k): str(v) for k, v in json.loads(texts).items()})})
+    except ExerciseError as err:
+        return json.dumps({"error": str(err)})
+
+
 def main(argv: list[str] | None = None) -> int:
     """python -m raymarch_core.course.inpage N FILE: the page's check, from a terminal (for
     comparing it with the command's)."""

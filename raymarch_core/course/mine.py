@@ -357,6 +357,40 @@ def stubs(lesson: int) -> list[tuple[str, str]]:
     return [(n.name, ast.get_source_segment(source, n)) for n in tree.body if isinstance(n, ast.FunctionDef)]
 
 
+def assembled(texts: dict[int, str], folder: str = ".") -> str:
+    """One mymarcher.py from each lesson's exercise file: the learner's text where
+    ``texts`` has it (by lesson number), the lesson's stubs elsewhere.  Every top-level
+    import, assignment and function, lesson by lesson, in the growing file's layout (a
+    function two lessons define is kept from the first), so that `python mymarcher.py` and
+    `raymarch lesson N --check mymarcher.py` take it.  The page's "Download all" makes it."""
+    from .lessons import LESSONS, ExerciseError
+
+    imports: list[str] = []
+    blocks: list[str] = []
+    seen: set[str] = set()
+    for lesson in LESSONS:
+        source = texts.get(lesson.number) or (lesson.path / "exercise.py").read_text(encoding="utf-8")
+        try:
+            tree = ast.parse(source)
+        except SyntaxError as err:
+            raise ExerciseError(f"lesson {lesson.number}'s text: line {err.lineno}: {err.msg}") from None
+        parts = []
+        for node in tree.body:
+            text = ast.get_source_segment(source, node) or ""
+            if isinstance(node, ast.Import | ast.ImportFrom):
+                if text not in imports:
+                    imports.append(text)
+            elif isinstance(node, ast.FunctionDef) and node.name not in seen:
+                seen.add(node.name)
+                parts.append(text)
+            elif isinstance(node, ast.Assign | ast.AnnAssign):
+                parts.append(text)
+        blocks.append(f"\n\n# --- Lesson {lesson.number}: {lesson.title} ---\n" + "".join(f"\n\n{p}\n" for p in parts))
+    header = HEADER.format(folder=folder, name="mymarcher.py")
+    extra = "".join(f"{line}\n" for line in imports if line not in header)
+    return header + extra + "".join(blocks) + FOOTER
+
+
 def grow(folder: Path, lesson: int) -> tuple[Path, list[str]]:
     """Start DIR/mymarcher.py, or add lesson N's stubs to it (those not yet defined);
     returns the file and the functions added.  Written atomically: nothing is lost."""

@@ -10,6 +10,7 @@ const panel = document.querySelector("section.exercise");
 const raymarch = (window.raymarch = window.raymarch || {});
 const limit = () => Number(panel && panel.dataset.seconds) || 10;  // the grader's seconds, as the command's
 const START = 30;  // seconds for the worker's Python to start a check (sandbox.START_SECONDS)
+const LOAD = 180;  // seconds for Pyodide to load at all
 const MAX_TEXT = 1 << 20;  // a saved answer longer than this is not an answer
 const key = (lesson) => `raymarch:lesson:${lesson}`;
 
@@ -22,7 +23,10 @@ function freshWorker() {
   if (worker) worker.terminate();
   worker = new Worker(new URL("./worker.js", import.meta.url), { type: "module" });
   workerReady = new Promise((resolve, reject) => {
+    const late = setTimeout(() => reject(new Error(`the grader did not load in this page within ${LOAD} s`)),
+                            LOAD * 1000);
     worker.onmessage = (event) => {
+      clearTimeout(late);
       const message = JSON.parse(event.data);
       if (message.ready) resolve(worker);
       else if (message.failed) reject(new Error(`the grader did not load in this page: ${message.failed}`));
@@ -73,11 +77,32 @@ raymarch.check = async (lesson, text, width = 160, height = 120) => {
   throw new Error("the grader kept being stopped before it could finish");
 };
 
+raymarch.marcher = async () => {
+  // Every lesson's saved answer (the stubs where there is none) as one mymarcher.py.
+  const texts = {};
+  for (let n = 1; n <= 6; n++) {
+    const text = localStorage.getItem(key(n));
+    if (typeof text === "string" && text.length <= MAX_TEXT) texts[n] = text;
+  }
+  const w = await (workerReady || freshWorker());
+  return new Promise((resolve, reject) => {
+    const previous = w.onmessage;
+    w.onmessage = (event) => {
+      const message = JSON.parse(event.data);
+      if (!message.marcher) return;
+      w.onmessage = previous;
+      if (message.marcher.error) reject(new Error(message.marcher.error));
+      else resolve(message.marcher.text);
+    };
+    w.postMessage({ marcher: JSON.stringify(texts) });
+  });
+};
+
 // --- the panel -------------------------------------------------------------------------------
 
 function say(line) {
   const status = panel.querySelector(".exercise-status");
-  status.textContent = line;
+  status.textContent = String(line).split("\n")[0];  // one line, whatever the error said
 }
 
 function saved(lesson, stub) {
@@ -213,6 +238,13 @@ async function setUp() {
     buttons("undo").disabled = true;
   });
   buttons("download").addEventListener("click", () => download("exercise.py", text()));
+  buttons("all").addEventListener("click", async () => {
+    try {
+      download("mymarcher.py", await raymarch.marcher());
+    } catch (err) {
+      say(String(err.message || err));
+    }
+  });
   buttons("corrupted").addEventListener("click", () => download("exercise-damaged.py",
                                                                 localStorage.getItem(`${key(lesson)}:corrupted`) || ""));
   panel.querySelector('input[type="file"]').addEventListener("change", async (event) => {

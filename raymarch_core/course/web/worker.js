@@ -4,16 +4,34 @@
 // starts a fresh one, which replays what this one said and grades the rest.
 //
 // Messages in:  {lesson, text, width, height, replay, seconds}   (replay: a JSON list of streams)
-// Messages out: {ready} once; {said, child} while grading; {result} or {error} at the end.
+//               or {marcher: a JSON object of each lesson's saved text}
+// Messages out: {ready} once; {said, child} while grading; {result} or {error} at the end;
+//               {marcher: {text} or {error}} for "Download all".
 import { loadPyodide } from "./pyodide/pyodide.mjs";
 
+async function checked() {
+  // Every Pyodide file present and as the build wrote it (manifest.json: SHA-256 of each),
+  // since a missing or damaged one makes loadPyodide hang rather than fail.
+  const base = new URL("./pyodide/", import.meta.url);
+  const manifest = await fetch(new URL("manifest.json", base));
+  if (!manifest.ok) throw new Error(`pyodide/manifest.json: ${manifest.status} ${manifest.statusText}`);
+  for (const [name, digest] of Object.entries(await manifest.json())) {
+    const response = await fetch(new URL(name, base));
+    if (!response.ok) throw new Error(`pyodide/${name}: ${response.status} ${response.statusText}`);
+    const hash = await crypto.subtle.digest("SHA-256", await response.arrayBuffer());
+    const hex = [...new Uint8Array(hash)].map((b) => b.toString(16).padStart(2, "0")).join("");
+    if (hex !== digest) throw new Error(`pyodide/${name}: its checksum does not match the build's`);
+  }
+}
+
 async function start() {
+  await checked();
   const pyodide = await loadPyodide({ indexURL: new URL("./pyodide/", import.meta.url).href });
   const zip = await fetch(new URL("./raymarch.zip", import.meta.url));
   if (!zip.ok) throw new Error(`raymarch.zip: ${zip.status} ${zip.statusText}`);
   pyodide.unpackArchive(await zip.arrayBuffer(), "zip", { extractDir: "/home/pyodide/raymarch" });
   pyodide.runPython("import sys; sys.path.insert(0, '/home/pyodide/raymarch')\n"
-                    + "from raymarch_core.course.inpage import page_check");
+                    + "from raymarch_core.course.inpage import page_check, page_marcher");
   return pyodide;
 }
 
@@ -25,6 +43,12 @@ onmessage = async (event) => {
   const pyodide = await ready;
   if (pyodide === null) return;
   const job = event.data;
+  if (job.marcher !== undefined) {  // "Download all": every lesson's saved text, one mymarcher.py
+    const marcher = pyodide.globals.get("page_marcher");
+    postMessage(JSON.stringify({ marcher: JSON.parse(marcher(job.marcher)) }));
+    marcher.destroy();
+    return;
+  }
   try {
     const check = pyodide.globals.get("page_check");
     const result = check(job.lesson, job.text, job.width, job.height, job.replay || "", job.seconds);
