@@ -283,3 +283,18 @@ def test_pyodide_failing_to_load_is_one_line_and_the_page_keeps_working(workbook
     finally:
         server.shutdown()
         server.server_close()
+
+
+def test_an_answer_that_allocates_without_end_gets_the_commands_line(site, browser, tmp_path):
+    """The command's child has RLIMIT_AS; the page's worker has WebAssembly's own limit:
+    either way Python raises MemoryError, and the verdict says the same."""
+    open_lesson(browser, site, 5)
+    greedy = replace_function(solution(5), "def union(a, b):\n    grow = []\n    while True:\n"
+                                           "        grow.append(bytearray(50 * 1024 * 1024))\n")
+    type_answer(browser, greedy)
+    shown, result = press_check(browser)
+    said, status = command(5, greedy, tmp_path)
+    assert masked(shown) == masked(said) and result["status"] == status == 1
+    assert "union raised MemoryError (line" in shown
+    type_answer(browser, solution(5))
+    assert press_check(browser)[1]["status"] == 0  # the worker goes on
