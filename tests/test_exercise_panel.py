@@ -153,14 +153,14 @@ def test_the_pages_picture_equals_the_commands(site, browser, tmp_path):
 
 def test_a_hanging_answer_is_stopped_with_the_commands_message_and_the_next_is_graded(site, browser, tmp_path):
     open_lesson(browser, site, 2)
-    browser.evaluate("document.querySelector('section.exercise').dataset.seconds = '2'")
+    browser.evaluate("document.querySelector('section.exercise').dataset.seconds = '4'")
     hanging = replace_function(solution(2), "def sdf_box(p, center, half_size):\n    while True:\n        pass\n")
     type_answer(browser, hanging)
     started = time.monotonic()
     shown, result = press_check(browser)
-    said, status = command(2, hanging, tmp_path, seconds="2")
+    said, status = command(2, hanging, tmp_path, seconds="4")
     assert masked(shown) == masked(said) and result["status"] == status == 1
-    assert "sdf_box did not return within 2 s" in shown
+    assert "sdf_box did not return within 4 s" in shown
     assert time.monotonic() - started < 90
     assert browser.evaluate("1 + 1") == 2  # the tab answers
     type_answer(browser, solution(2))
@@ -289,11 +289,14 @@ def test_an_answer_that_allocates_without_end_gets_the_commands_line(site, brows
     """The command's child has RLIMIT_AS; the page's worker has WebAssembly's own limit:
     either way Python raises MemoryError, and the verdict says the same."""
     open_lesson(browser, site, 5)
+    # WebAssembly's limit (4 GiB) takes longer to reach than the command's 1 GiB, above all on
+    # a machine busy with the rest of the suite: a time limit that leaves room for it, in both
+    browser.evaluate("document.querySelector('section.exercise').dataset.seconds = '60'")
     greedy = replace_function(solution(5), "def union(a, b):\n    grow = []\n    while True:\n"
-                                           "        grow.append(bytearray(50 * 1024 * 1024))\n")
+                                           "        grow.append(bytearray(256 * 1024 * 1024))\n")
     type_answer(browser, greedy)
     shown, result = press_check(browser)
-    said, status = command(5, greedy, tmp_path)
+    said, status = command(5, greedy, tmp_path, seconds="60")
     assert masked(shown) == masked(said) and result["status"] == status == 1
     assert "union raised MemoryError (line" in shown
     type_answer(browser, solution(5))
