@@ -101,6 +101,18 @@ def masked(text: str) -> str:
     return text.strip()
 
 
+def downloaded(browser, button: str, name: str, seconds: float = 60.0):
+    """Press a panel's download button; the file Chromium saved."""
+    for old in browser.downloads.glob("*"):
+        old.unlink()
+    browser.evaluate(f"document.querySelector('[data-do={button}]').click()")
+    target = browser.downloads / name
+    deadline = time.monotonic() + seconds
+    while not target.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return target
+
+
 def wrong_answer(number: int) -> str:
     code = next(code for lesson, code, _ in WRONG if lesson == number)
     return replace_function(solution(number), dedent(code))
@@ -192,14 +204,7 @@ def test_nothing_is_lost_reload_reset_undo_download(site, browser):
     assert editor_text(browser) == stub
     browser.evaluate("document.querySelector('[data-do=undo]').click()")
     assert editor_text(browser) == mine
-    for old in browser.downloads.glob("*"):
-        old.unlink()
-    browser.evaluate("document.querySelector('[data-do=download]').click()")
-    target = browser.downloads / "exercise.py"
-    deadline = time.monotonic() + 30
-    while not target.exists() and time.monotonic() < deadline:
-        time.sleep(0.1)
-    assert target.read_bytes() == mine.encode()
+    assert downloaded(browser, "download", "exercise.py").read_bytes() == mine.encode()
 
 
 def test_a_damaged_save_is_said_in_one_line_and_replaced_by_the_stub(site, browser):
@@ -241,15 +246,8 @@ def test_download_all_is_one_mymarcher_the_command_grades(site, browser, tmp_pat
     type_answer(browser, solution(5))
     open_lesson(browser, site, 1, fresh=False)
     type_answer(browser, solution(1) + "\n\nMY_OWN_CONSTANT = 3\n")
-    for old in browser.downloads.glob("*"):
-        old.unlink()
-    browser.evaluate("document.querySelector('[data-do=all]').click()")
-    target = browser.downloads / "mymarcher.py"
-    deadline = time.monotonic() + 60
-    while not target.exists() and time.monotonic() < deadline:
-        time.sleep(0.1)
     mine = tmp_path / "mymarcher.py"
-    shutil.copyfile(target, mine)
+    shutil.copyfile(downloaded(browser, "all", "mymarcher.py"), mine)
     passed = subprocess.run([sys.executable, "-m", "raymarch_core", "lesson", "5", "--check", str(mine), "-o",
                              str(tmp_path / "out")], capture_output=True, text=True, cwd=ROOT)
     assert passed.returncode == 0 and "4 of 4 functions passed" in passed.stdout, passed.stdout + passed.stderr

@@ -17,6 +17,7 @@ encoded here, not by numpy.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import tempfile
@@ -62,20 +63,16 @@ class InProcess:
         if self.said is not None:
             self.said(message)
 
+    @contextlib.contextmanager
     def captured(self):
-        import contextlib
-
-        @contextlib.contextmanager
-        def scope():
-            saved, folder = (sys.stdout, sys.stderr), os.getcwd()
-            sys.stdout = sys.stderr = self.capture
-            try:
-                yield
-            finally:
-                sys.stdout, sys.stderr = saved
-                os.chdir(folder)
-
-        return scope()
+        """The learner's prints to the capture, and the working folder restored after."""
+        saved, folder = (sys.stdout, sys.stderr), os.getcwd()
+        sys.stdout = sys.stderr = self.capture
+        try:
+            yield
+        finally:
+            sys.stdout, sys.stderr = saved
+            os.chdir(folder)
 
     def next(self, deadline: float) -> dict:
         if self.messages:
