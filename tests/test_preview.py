@@ -72,10 +72,12 @@ class Window:
         self.shots += 1
         path = self.out / f"shot-{self.shots}.png"
         self.key("p")
-        deadline = time.time() + 20
-        while not path.exists() and time.time() < deadline:
+        # the first frame compiles the scene's shader, which on llvmpipe beside a busy test
+        # worker can take far longer than a frame; the key waits in the window's queue
+        deadline = time.time() + 120
+        while not path.exists() and time.time() < deadline and self.process.poll() is None:
             time.sleep(0.1)
-        assert path.exists(), "P wrote no screenshot"
+        assert path.exists(), f"P wrote no screenshot (preview exit code {self.process.poll()})"
         if window:
             return read_image(self.out / f"shot-{self.shots}-window.png")[0].astype(int)
         return read_image(path)[0].astype(int)
