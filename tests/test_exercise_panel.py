@@ -299,3 +299,24 @@ def test_an_answer_that_allocates_without_end_gets_the_commands_line(site, brows
     assert "union raised MemoryError (line" in shown
     type_answer(browser, solution(5))
     assert press_check(browser)[1]["status"] == 0  # the worker goes on
+
+
+def test_an_answer_that_ends_the_workers_python_gets_the_commands_line_and_the_next_is_graded(site, browser,
+                                                                                              tmp_path):
+    """os._exit ends Pyodide's runtime as it ends the command's child: the same verdict.  A
+    WebAssembly trap (os.abort) is the page's own crash, said as the command says SIGABRT's:
+    the function ended the grader's process.  Either way a fresh worker grades the rest."""
+    open_lesson(browser, site, 2)
+    exits = replace_function(solution(2), "def sdf_box(p, center, half_size):\n    import os\n    os._exit(3)\n")
+    type_answer(browser, exits)
+    shown, result = press_check(browser)
+    said, status = command(2, exits, tmp_path)
+    assert masked(shown) == masked(said) and result["status"] == status == 1
+    assert "sdf_box ended the grader's process (exit status 3" in shown
+    assert "sdf_torus        ok" in shown, "the functions after it are graded by a fresh worker"
+    aborts = replace_function(solution(2), "def sdf_plane(p, normal, offset):\n    import os\n    os.abort()\n")
+    type_answer(browser, aborts)
+    shown, result = press_check(browser)
+    assert result["status"] == 1 and "sdf_plane ended the grader's process (a WebAssembly crash" in shown, shown
+    type_answer(browser, solution(2))
+    assert press_check(browser)[1]["status"] == 0

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import sys
 import tempfile
 from collections import deque
@@ -29,7 +30,7 @@ from ..render import Frame
 from . import wire
 from .child import Capture, draw_job, grade_job
 from .lessons import LESSONS, ExerciseError, check_picture, check_scenes
-from .sandbox import Ended, Expired, Report
+from .sandbox import Ended, Expired, Report, exit_words
 from .sandbox import check as sandboxed
 from .verdicts import all_passed, picture_lines, report_lines, summary_line
 
@@ -49,7 +50,11 @@ class InProcess:
         self.stray: list[str] = []
         self.stray_more = 0
         self.expired = replay is not None
-        if replay is not None:  # what a worker said before the page stopped it at the time limit
+        self.died = ""
+        if replay is not None:  # what a worker said before the page stopped it, or before it died
+            if replay and "died" in replay[-1]:  # the worker's Python ended: exercise.js adds how
+                self.died, replay = str(replay[-1]["died"]), replay[:-1]
+                self.expired = False
             self.messages.extend(replay)
             return
         self.capture = Capture(self.send)
@@ -86,13 +91,23 @@ class InProcess:
                 self.send(draw_job(self.job, self.module, command, self.capture))
 
     def how_it_ended(self) -> str:
-        return "it stopped answering"
+        return died_words(self.died) if self.died else "it stopped answering"
 
     def kill(self) -> None:
         pass
 
     def close(self) -> None:
         pass
+
+
+def died_words(error: str) -> str:
+    """How the worker's Python ended, from the JavaScript error it left, in the command's
+    words where the page can know them (os._exit ends Pyodide's runtime with its status)."""
+    exited = re.search(r"Program terminated with exit\((-?\d+)\)", error)
+    if exited:
+        return exit_words(int(exited.group(1)))
+    line = error.splitlines()[0] if error else "no message"
+    return f"a WebAssembly crash, \"{line}\", inside Python or a C library"
 
 
 _references: dict[tuple[int, int, int], Frame] = {}

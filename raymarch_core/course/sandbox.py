@@ -64,6 +64,11 @@ class Report:
     seconds: float = 0.0
 
 
+def exit_words(code: int) -> str:
+    """How a grader's process that exited of itself ended, in the learner's terms."""
+    return f"exit status {code}: os._exit, or a closed file the grader writes to"
+
+
 class Expired(Exception):  # noqa: N818
     """The child's time for what it was doing ran out."""
 
@@ -164,7 +169,7 @@ class Child:
                 name = f"signal {-code}"
             return f"it was killed by {name}" + (" (a crash inside Python or a C library)" if name == "SIGSEGV"
                                                  else "")
-        return f"exit status {code}: os._exit, or a closed file the grader writes to"
+        return exit_words(code)
 
     def kill(self) -> None:
         with contextlib.suppress(ProcessLookupError, PermissionError):

@@ -45,6 +45,15 @@ function once(lesson, text, width, height, streams) {
       timer = setTimeout(() => { w.terminate(); worker = null; resolve({ stopped: streams }); }, seconds * 1000);
     };
     expire(START);
+    const died = (how) => {  // the worker's Python ended: a fresh worker says how, where it was
+      clearTimeout(timer);
+      w.terminate();
+      worker = null;
+      if (!streams.length) streams.push([]);
+      streams[streams.length - 1].push({ died: how });
+      resolve({ stopped: streams });
+    };
+    w.onerror = (event) => { event.preventDefault(); died(event.message || "the worker stopped"); };
     w.onmessage = (event) => {
       const message = JSON.parse(event.data);
       if (message.said) {
@@ -55,9 +64,8 @@ function once(lesson, text, width, height, streams) {
       } else if (message.result) {
         clearTimeout(timer);
         resolve({ result: message.result });
-      } else if (message.error) {
-        clearTimeout(timer);
-        reject(new Error(message.error));
+      } else if (message.died) {
+        died(message.died);
       }
     };
     w.postMessage({ lesson, text, width, height, seconds: limit(),

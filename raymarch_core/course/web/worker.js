@@ -5,7 +5,8 @@
 //
 // Messages in:  {lesson, text, width, height, replay, seconds}   (replay: a JSON list of streams)
 //               or {marcher: a JSON object of each lesson's saved text}
-// Messages out: {ready} once; {said, child} while grading; {result} or {error} at the end;
+// Messages out: {ready} once; {said, child} while grading; {result} at the end, or {died}
+//               when the Python itself ended;
 //               {marcher: {text} or {error}} for "Download all".
 import { loadPyodide } from "./pyodide/pyodide.mjs";
 
@@ -55,6 +56,9 @@ onmessage = async (event) => {
     check.destroy();
     postMessage(JSON.stringify({ result: JSON.parse(result) }));
   } catch (err) {
-    postMessage(JSON.stringify({ error: String(err && err.message || err) }));
+    // page_check answers for everything the learner's code raises: what reaches here ended
+    // this worker's Python itself (os._exit, a WebAssembly trap), which the page says as a
+    // died grader's process, as the command says a died child
+    postMessage(JSON.stringify({ died: String(err && err.message || err) }));
   }
 };
