@@ -59,10 +59,21 @@ WORKBOOK_SIZE = (64, 48)
 
 
 @pytest.fixture(scope="session")
-def workbook(tmp_path_factory):
-    """The workbook built once per test process, at a small size."""
+def workbook(tmp_path_factory, worker_id):
+    """The workbook built once per test run, at a small size, and shared by pytest-xdist's
+    workers (the first to ask builds it, under a lock; the others wait for it).  Tests read
+    it; a test that changes files works on a copy."""
+    import fcntl
+
     from raymarch_core.cli import main
 
-    out = tmp_path_factory.mktemp("workbook")
-    assert main(["workbook", "-o", str(out), "--size", f"{WORKBOOK_SIZE[0]}x{WORKBOOK_SIZE[1]}"]) == 0
+    shared = tmp_path_factory.getbasetemp()
+    if worker_id != "master":
+        shared = shared.parent  # the run's own folder, above each worker's
+    out = shared / "workbook"
+    with open(shared / "workbook.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not (out / ".built").exists():
+            assert main(["workbook", "-o", str(out), "--size", f"{WORKBOOK_SIZE[0]}x{WORKBOOK_SIZE[1]}"]) == 0
+            (out / ".built").write_text("")
     return out

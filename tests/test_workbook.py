@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import shutil
 
 import pytest
 from conftest import ROOT
@@ -72,8 +73,10 @@ def test_every_lesson_pair_mark_makes_a_table():
         assert marks == text.count("```glsl"), f"{lesson.folder}: every GLSL excerpt is paired with its Python"
 
 
-def test_a_rebuild_with_nothing_changed_renders_nothing(workbook, capsys):
-    assert main(["workbook", "-o", str(workbook), "--size", "64x48"]) == 0
+def test_a_rebuild_with_nothing_changed_renders_nothing(workbook, tmp_path, capsys):
+    again = tmp_path / "workbook"  # a copy: the other tests read the shared one meanwhile
+    shutil.copytree(workbook, again, symlinks=True)
+    assert main(["workbook", "-o", str(again), "--size", "64x48"]) == 0
     out = capsys.readouterr().out
     from raymarch_core.course.diagrams import DIAGRAMS
     from raymarch_core.course.lessons import LESSONS
