@@ -32,8 +32,8 @@ test: $(STAMP) $(BLENDER_STAMP)
 	$(BIN)/python -m pytest -n 2
 	$(BLENDER_VENV)/bin/python -m pytest -n 2 tests/blender
 
-# PY313_TESTS: all of the main suite by default; CI runs the part Pyodide's Python runs (the
-# reference, the loader, the grader), since the whole suite twice would double its time.
+# PY313_TESTS: all of the main suite by default (tests/blender is left out there: bpy needs
+# 3.11), as CI runs it; name files to run a part.
 PY313_TESTS ?= tests
 test-py313: $(STAMP313)
 	@tools/install-system.sh $(PYTHON)

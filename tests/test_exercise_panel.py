@@ -215,6 +215,9 @@ def test_a_damaged_save_is_said_in_one_line_and_replaced_by_the_stub(site, brows
     assert editor_text(browser) == stub
     assert browser.evaluate("localStorage.getItem('raymarch:lesson:6:corrupted').length") == 1024 * 1024
     assert not browser.evaluate("document.querySelector('[data-do=corrupted]').hidden")
+    status = browser.evaluate("document.querySelector('.exercise-status').textContent")
+    assert "Your saved answer was not text (or too large) and was replaced by the stub" in status, \
+        "the line stays when the grader is ready"
 
 
 def test_from_file_the_page_says_the_one_line_and_logs_no_error(workbook, browser):

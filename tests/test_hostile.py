@@ -448,3 +448,37 @@ def test_a_missing_egl_is_reported_once(tmp_path, command):
     result = cli(*args, env=env, timeout=120)
     message = one_clean_error(result, 3)
     assert message.count("libegl1") == 1 and "OVER THE TOLERANCE" not in result.stdout
+
+
+def test_stress_markdown_onto_one_of_its_scenes_is_refused_and_the_scene_kept(tmp_path):
+    scene = SCENES / "stress" / "thin_wall.toml"
+    before = scene.read_bytes()
+    result = cli("stress", "--case", "thin_wall", "--engine", "reference", "--markdown", str(scene),
+                 "-o", str(tmp_path / "out"), timeout=60)
+    assert "--markdown" in one_clean_error(result) and "input of the command" in result.stderr
+    assert scene.read_bytes() == before and not (tmp_path / "out").exists()
+
+
+def test_workbook_into_the_lessons_folder_is_refused_before_any_work():
+    for folder in (ROOT / "lessons", ROOT / "lessons" / "01_marcher", SCENES):
+        started = time.monotonic()
+        result = cli("workbook", "-o", str(folder), timeout=60)
+        assert "input of the command" in one_clean_error(result)
+        assert time.monotonic() - started < 20
+
+
+@pytest.mark.parametrize("kind", ["file", "folder"])
+def test_workbook_never_writes_through_a_link_out_of_its_folder(tmp_path, kind):
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "exercise.py").write_text("mine\n")
+    site = tmp_path / "site"
+    (site / "01_marcher").mkdir(parents=True)
+    link = site / "01_marcher" / "exercise.py" if kind == "file" else site / "02_sdf"
+    link.symlink_to(outside / "exercise.py" if kind == "file" else outside)
+    result = cli("workbook", "-o", str(site), "--size", "32x24", timeout=60)
+    assert "symbolic link" in one_clean_error(result) and "out of the folder" in result.stderr
+    assert sorted(p.name for p in outside.iterdir()) == ["exercise.py"]
+    assert (outside / "exercise.py").read_text() == "mine\n"
+    assert sorted(p.relative_to(site).as_posix() for p in site.rglob("*")) == \
+        sorted(["01_marcher", link.relative_to(site).as_posix()]), "nothing was written"

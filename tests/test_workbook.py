@@ -76,10 +76,16 @@ def test_every_lesson_pair_mark_makes_a_table():
 def test_a_rebuild_with_nothing_changed_renders_nothing(workbook, tmp_path, capsys):
     again = tmp_path / "workbook"  # a copy: the other tests read the shared one meanwhile
     shutil.copytree(workbook, again, symlinks=True)
+    mine = again / LESSONS[0].folder / "exercise.py"  # the learner's edits, which the page asks for
+    mine.write_text(mine.read_text() + "\n# my answer so far\n")
+    edited = mine.read_bytes()
     assert main(["workbook", "-o", str(again), "--size", "64x48"]) == 0
     out = capsys.readouterr().out
+    assert mine.read_bytes() == edited, "a rebuild keeps the learner's edited exercise.py"
+    assert mine.with_name("exercise.new.py").read_bytes() == (LESSONS[0].path / "exercise.py").read_bytes()
+    assert f"  kept {LESSONS[0].folder}/exercise.py: it was changed since the workbook wrote it" in out
+    assert out.count("  kept ") == 1, "the files nobody changed are written again as before"
     from raymarch_core.course.diagrams import DIAGRAMS
-    from raymarch_core.course.lessons import LESSONS
 
     folders = 1 + sum(len(d) for d in DIAGRAMS.values()) + sum(len(lesson.scenes) for lesson in LESSONS)
     assert folders == 27  # "what goes wrong", 11 diagrams, 15 scenes

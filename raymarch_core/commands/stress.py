@@ -15,13 +15,14 @@ def run_stress(args: argparse.Namespace) -> int:
         raise UsageError(f"--case {unknown[0]}: expected one of {', '.join(CASE_NAMES)}")
     engines = chosen_engines(args)
     size = parse_size(args.size)
-    from ..checks.stress import run_case, table
+    from ..checks.stress import STRESS_DIR, run_case, table
     from ..files import check_output_dir, check_output_file, write_text
     from ..image import write_frame
 
-    out = check_output_dir(args.out)
+    scenes = [STRESS_DIR / f"{case.name}.toml" for case in CASES]  # the inputs, which no output may be
+    out = check_output_dir(args.out, inputs=[STRESS_DIR])
     if args.markdown:
-        check_output_file(args.markdown, option="--markdown")
+        check_output_file(args.markdown, option="--markdown", inputs=scenes)
     if "gl-single" in engines or "gl-double" in engines:
         from ..engines.gl import context
 

@@ -21,7 +21,12 @@ def run_workbook(args: argparse.Namespace) -> int:
         if importlib.util.find_spec(module) is None:  # the missing-part exit code, 3, as for EGL
             raise GLUnavailableError(f"raymarch workbook needs {module}: pip install 'raymarch-workbook[workbook]'")
     parse_size(args.size)
-    out = check_output_dir(args.out)
+    from ..course.lessons import LESSONS
+    from ..paths import LESSONS as LESSON_DIR
+    from ..paths import SCENES
+
+    # the lessons and scenes are what the build reads: no output folder may be one of them
+    out = check_output_dir(args.out, inputs=[LESSON_DIR, SCENES, *(lesson.path for lesson in LESSONS)])
     context()  # no EGL: one message, before any page
     failed = []
 

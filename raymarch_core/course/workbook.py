@@ -200,6 +200,79 @@ class Cache:
         return folder
 
 
+# --- what the build writes, and what it must not overwrite ------------------------------
+
+MANIFEST = "written.json"
+"""In DIR/.cache/: each file the build wrote through ``Written``, with its SHA-256."""
+
+
+class Written:
+    """The door for the files a learner may edit (the lessons' .py files, the pages): each is
+    written atomically, and its hash kept in the manifest.  On a rebuild, a file that was
+    changed since the build wrote it (or a .py file the build never wrote) is left in place,
+    and the new one is written beside it as NAME.new.SUFFIX, with a line saying so."""
+
+    def __init__(self, out: Path, echo: Callable[[str], None]) -> None:
+        self.out, self.echo = out, echo
+        self.path = out / ".cache" / MANIFEST
+        try:
+            self.before = json.loads(self.path.read_text())
+        except (OSError, ValueError):
+            self.before = {}
+        if not isinstance(self.before, dict):
+            self.before = {}
+        self.now: dict[str, str] = {}
+        self.kept: list[str] = []
+
+    def put(self, path: Path, data: bytes) -> None:
+        from ..files import atomic_path
+
+        name = path.relative_to(self.out).as_posix()
+        digest = hashlib.sha256(data).hexdigest()
+        if path.is_file() and not path.is_symlink():
+            current = hashlib.sha256(path.read_bytes()).hexdigest()
+            known = self.before.get(name)
+            if current != digest and (current != known if known else path.suffix == ".py"):
+                beside = path.with_name(f"{path.stem}.new{path.suffix}")
+                self.echo(f"  kept {name}: it was changed since the workbook wrote it; the new one is "
+                          f"{beside.relative_to(self.out).as_posix()}")
+                self.kept.append(name)
+                self.now[name] = known or current
+                path = beside
+                name = beside.relative_to(self.out).as_posix()
+        if path.is_symlink():  # replaced, never written through (scan_links refused those leading out)
+            path.unlink()
+        with atomic_path(path) as temporary:
+            temporary.write_bytes(data)
+        self.now[name] = digest
+
+    def copy(self, source: Path, path: Path) -> None:
+        self.put(path, source.read_bytes())
+
+    def save(self) -> None:
+        from ..files import write_text
+
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        write_text(self.path, json.dumps({**self.before, **self.now}, indent=1, sort_keys=True))
+
+
+def scan_links(out: Path) -> None:
+    """Refuse, before any work, a DIR holding a symbolic link that leads out of it: the build
+    would write through it to a file outside DIR."""
+    import os
+
+    from ..files import OutputError, printable
+
+    root = out.resolve()
+    for folder, dirs, files in os.walk(out):
+        for name in [*dirs, *files]:
+            path = Path(folder) / name
+            if path.is_symlink() and not Path(os.path.realpath(path)).is_relative_to(root):
+                raise OutputError(f"-o {printable(str(out))}: {printable(str(path))} is a symbolic link to "
+                                  f"{printable(os.path.realpath(path))}, out of the folder; the workbook writes "
+                                  "only inside it (remove the link, or choose another folder)")
+
+
 def copy_tree(source: Path, target: Path) -> None:
     for path in source.rglob("*"):
         if path.is_file() and path.name != ".done":
@@ -313,6 +386,13 @@ LOADER = ("<script>if (location.protocol !== 'file:') {{ const s = document.crea
           "s.type = 'module'; s.src = '{src}'; document.body.append(s); }}</script>\n")
 """The panel's module, loaded only where it can be: a module script from file:// is refused
 with a console error, and the page's one line says what to do instead."""
+EARLY_WORKER = ("<script>if (location.protocol !== 'file:') {{ const w = new Worker('{src}', {{ type: 'module' }}); "
+                "w.started = Math.round(performance.now()); w.early = []; w.onmessage = (e) => w.early.push(e.data); "
+                "w.onerror = (e) => {{ e.preventDefault(); w.early.push(JSON.stringify({{ failed: e.message || "
+                "'the worker did not start' }})); }}; window.raymarchWorker = w; }}</script>")
+"""The grader's worker, started in the page's head: Pyodide's start is the long wait, and it
+need not wait for the live scenes and the editor; exercise.js adopts it and reads what it
+said meanwhile."""
 
 
 def exercise_panel(lesson) -> str:
@@ -346,6 +426,7 @@ def page(title: str, body: str, nav: str, live: bool = False, panel: bool = Fals
     return (f'<!doctype html>\n<html lang="en"><head><meta charset="utf-8">'
             f'<meta name="viewport" content="width=device-width, initial-scale=1">'
             f'<link rel="icon" href="data:,"><title>{html.escape(title)}</title>'
+            f"{EARLY_WORKER.format(src='../assets/worker.js') if panel else ''}"
             f"<style>{STYLE}</style></head>\n<body>\n<nav>{nav}</nav>\n{body}\n{CHECK}\n{script}</body></html>\n")
 
 
@@ -364,20 +445,22 @@ def build(out: Path, size: str = "320x240", pictures: Callable[[Path, Path], Non
           echo: Callable[[str], None] = lambda text: None) -> list[Path]:
     """Write the workbook into ``out``; ``pictures(scene_path, folder)`` makes a scene's
     reference.png, gl.png and diff.png in folder (cached: see Cache)."""
-    from ..files import write_text
     from ..paths import lesson_scenes
     from .diagrams import DIAGRAMS
     from .lessons import what_goes_wrong
 
     width, height = (int(v) for v in size.lower().split("x"))
+    if out.exists():
+        scan_links(out)
     out.mkdir(parents=True, exist_ok=True)
+    written = Written(out, echo)
     cache = Cache(out / ".cache", code_hash())
     copy_tree(cache.folder("what goes wrong", what_goes_wrong), out)
     for folder, items in DIAGRAMS.items():
         for name, make in items:
             copy_tree(cache.folder(f"diagram {name}", lambda where, make=make, f=folder, n=name:
                                    make(where / f / "images" / n)), out)
-    shutil.copyfile(Path(__file__).with_name("live.js"), out / "live.js")
+    written.copy(Path(__file__).with_name("live.js"), out / "live.js")
     from .assets import install
 
     exercises = install(out, out / ".cache", echo)
@@ -387,7 +470,7 @@ def build(out: Path, size: str = "320x240", pictures: Callable[[Path, Path], Non
         folder = out / lesson.folder
         folder.mkdir(parents=True, exist_ok=True)
         for name in ("exercise.py", "solution.py"):
-            shutil.copyfile(lesson.path / name, folder / name)
+            written.copy(lesson.path / name, folder / name)
         figures = []
         for scene_path in lesson.scenes:
             made = cache.folder(f"pictures {scene_path.stem}", lambda where, p=scene_path: pictures(p, where),
@@ -406,10 +489,11 @@ def build(out: Path, size: str = "320x240", pictures: Callable[[Path, Path], Non
         if exercises:
             body += exercise_panel(lesson)
         target = folder / "index.html"
-        write_text(target, page(f"Lesson {lesson.number}: {lesson.title}", body, nav, live=True,
-                                panel=exercises))
+        written.put(target, page(f"Lesson {lesson.number}: {lesson.title}", body, nav, live=True,
+                                 panel=exercises).encode())
         pages.append(target)
-    write_text(out / "index.html", index_page(exercises))
+    written.put(out / "index.html", index_page(exercises).encode())
+    written.save()
     echo(f"  renders: {cache.made} made, {cache.reused} reused from {out / '.cache'}")
     return [out / "index.html", *pages]
 

@@ -21,17 +21,24 @@ let workerReady = null;
 
 function freshWorker() {
   if (worker) worker.terminate();
-  worker = new Worker(new URL("./worker.js", import.meta.url), { type: "module" });
+  const early = window.raymarchWorker;  // the one the page's head started (workbook.EARLY_WORKER)
+  window.raymarchWorker = null;
+  worker = early || new Worker(new URL("./worker.js", import.meta.url), { type: "module" });
+  const started = early ? early.started : Math.round(performance.now());  // ms after navigation began
   workerReady = new Promise((resolve, reject) => {
     const late = setTimeout(() => reject(new Error(`the grader did not load in this page within ${LOAD} s`)),
                             LOAD * 1000);
     worker.onmessage = (event) => {
       clearTimeout(late);
       const message = JSON.parse(event.data);
-      if (message.ready) resolve(worker);
+      if (message.ready) {
+        raymarch.workerTimes = { ...message.times, started };
+        resolve(worker);
+      }
       else if (message.failed) reject(new Error(`the grader did not load in this page: ${message.failed}`));
     };
     worker.onerror = (event) => reject(new Error(`the grader did not load in this page: ${event.message || "an error"}`));
+    if (early) for (const data of early.early) worker.onmessage({ data });  // said before this module ran
   });
   return workerReady;
 }
@@ -108,6 +115,8 @@ raymarch.marcher = async () => {
 
 // --- the panel -------------------------------------------------------------------------------
 
+let notice = "";  // a line that "Ready" must not wipe out: what became of a damaged save
+
 function say(line) {
   const status = panel.querySelector(".exercise-status");
   status.textContent = String(line).split("\n")[0];  // one line, whatever the error said
@@ -126,8 +135,9 @@ function saved(lesson, stub) {
   if (typeof text !== "string" || text.length > MAX_TEXT || text.includes("\u0000")) {
     localStorage.setItem(`${key(lesson)}:corrupted`, String(text).slice(0, MAX_TEXT));
     localStorage.removeItem(key(lesson));
-    say("Your saved answer was not text (or too large) and was replaced by the stub; "
-        + "\"Download the damaged save\" keeps it.");
+    notice = "Your saved answer was not text (or too large) and was replaced by the stub; "
+             + "\"Download the damaged save\" keeps it.";
+    say(notice);
     panel.querySelector('[data-do="corrupted"]').hidden = false;
     return stub;
   }
@@ -203,6 +213,8 @@ function goToLine(view, number) {
 async function setUp() {
   const lesson = Number(panel.dataset.lesson);
   panel.querySelector(".exercise-body").hidden = false;
+  say("Loading the grader (Pyodide)...");
+  const starting = freshWorker();  // first: Pyodide's start is the long part, the editor is not
   const stub = await (await fetch("exercise.py")).text();
   let undo = null;
   const view = new EditorView({
@@ -259,8 +271,7 @@ async function setUp() {
     const file = event.target.files[0];
     if (file) replace(await file.text());
   });
-  say("Loading the grader (Pyodide)...");
-  freshWorker().then(() => say("Ready: edit the functions, then Check."),
+  starting.then(() => say(`Ready: edit the functions, then Check.${notice ? ` ${notice}` : ""}`),
                      (err) => say(String(err.message || err)));
 }
 
