@@ -63,3 +63,15 @@ SCENE_BYTES = Limit("RAYMARCH_MAX_SCENE_BYTES", 1_048_576, "bytes")
 WORKERS = Limit("RAYMARCH_MAX_WORKERS", 256, "worker processes")
 
 ALL = (PIXELS, SIDE, STEPS, BOUNCES, NODES, DEPTH, SCENE_BYTES, WORKERS)
+
+
+def size_problem(width: int, height: int) -> str | None:
+    """What is wrong with an image of width x height against SIDE and PIXELS, or None: the
+    one rule for every way of setting a size (--size, study's resolution knob, the scene)."""
+    if width < 1 or height < 1:
+        return "expected positive width and height"
+    if max(width, height) > SIDE.value:
+        return f"expected {SIDE.advice()}"
+    if width * height > PIXELS.value:
+        return f"expected an image of {PIXELS.advice()}"
+    return None

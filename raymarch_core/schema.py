@@ -47,12 +47,19 @@ class SceneError(ValueError):
         super().__init__(f"{printable(file)}: {detail}")
 
 
+PRINTED_MAX = 300
+"""The most characters of one name, path or key a message shows (its start and its end)."""
+
+
 def printable(text: str) -> str:
     """``text`` with control characters (terminal escapes, newlines) written as escapes,
-    so that a name from a file cannot clear the screen or fake a line of output."""
-    if text.isprintable():
-        return text
-    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+    so that a name from a file cannot clear the screen or fake a line of output, and cut
+    to PRINTED_MAX characters, so that a huge one cannot flood it."""
+    if not text.isprintable():
+        text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+    if len(text) > PRINTED_MAX:
+        text = f"{text[:200]}...({len(text) - 280} characters)...{text[-80:]}"
+    return text
 
 
 def _show(value: Any) -> str:

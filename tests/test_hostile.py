@@ -482,3 +482,20 @@ def test_workbook_never_writes_through_a_link_out_of_its_folder(tmp_path, kind):
     assert (outside / "exercise.py").read_text() == "mine\n"
     assert sorted(p.relative_to(site).as_posix() for p in site.rglob("*")) == \
         sorted(["01_marcher", link.relative_to(site).as_posix()]), "nothing was written"
+
+
+def test_a_deeply_nested_or_huge_set_key_is_one_short_line(tmp_path):
+    for key in (".".join(["a"] * 5000), "render." + "k" * 100_000):
+        result = cli("render", MASK, "-o", str(tmp_path / "x.png"), "--set", f"{key}=1", timeout=60)
+        line = one_clean_error(result)
+        assert "expected a key of at most 16 parts and 200 characters" in line and len(line) < 800
+    assert not list(tmp_path.iterdir())
+
+
+def test_study_resolution_is_held_to_the_size_limits(tmp_path):
+    started = time.monotonic()
+    result = cli("study", MASK, "--knob", "resolution=32x24,100000x100000", "-o", str(tmp_path / "study"),
+                 timeout=60)
+    assert "--knob resolution: '100000x100000' is out of range (expected at most" in one_clean_error(result)
+    assert "RAYMARCH_MAX_SIDE" in result.stderr
+    assert time.monotonic() - started < 30 and not (tmp_path / "study").exists()

@@ -130,3 +130,33 @@ def test_every_page_keeps_code_and_prose_apart_and_in_the_readmes_order():
             found = page.find(paragraph, at)
             assert found >= 0 and page.count(paragraph) >= 1, (lesson.folder, paragraph[:120])
             at = found + len(paragraph)
+
+
+def test_a_parity_failure_is_reported_again_by_an_unchanged_rebuild(tmp_path, monkeypatch, capsys):
+    """The render cache keeps each scene's verdict: a rebuild that renders nothing still says
+    which scene was over the tolerance, and the command's exit status stays 1."""
+    from raymarch_core.course import diagrams, lessons
+    from raymarch_core.course.workbook import build
+
+    monkeypatch.setenv("RAYMARCH_OFFLINE", "1")
+    monkeypatch.setattr(diagrams, "DIAGRAMS", {})  # the scenes' pictures are what this is about
+    monkeypatch.setattr(lessons, "what_goes_wrong", lambda where: None)
+    bad = LESSONS[2].scenes[0]
+
+    def first(path, folder):
+        (folder / "reference.png").write_bytes(b"")
+        return path != bad
+
+    failed: list = []
+    build(tmp_path, "32x24", first, failed=failed)
+    assert failed == [bad]
+
+    def never(path, folder):
+        raise AssertionError(f"{path} rendered again: nothing changed")
+
+    again: list = []
+    build(tmp_path, "32x24", never, echo=print, failed=again)
+    assert again == [bad]
+    assert f"{bad.parent.name}/{bad.stem}: OVER THE TOLERANCE (as when it was rendered" in capsys.readouterr().out
+    assert not list(tmp_path.rglob(".parity"))[0].is_relative_to(tmp_path / LESSONS[2].folder), \
+        "the verdict stays in the cache, not in the pages' images"

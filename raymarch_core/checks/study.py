@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import limits
 from ..engines.registry import MARCHERS as ENGINES
 from ..engines.registry import render as render_engine
 from ..image import frame_array
@@ -87,6 +88,9 @@ def apply(scene: Scene | None, knob: str, value) -> Scene | None:
         w, _, h = str(value).lower().partition("x")
         if not (w.isdigit() and h.isdigit() and int(w) > 0 and int(h) > 0):
             raise ValueError(f"expected WIDTHxHEIGHT, got {value!r}")
+        problem = limits.size_problem(int(w), int(h))  # the limits --size is held to
+        if problem:
+            raise ValueError(problem)
         return scene and scene.with_render(width=int(w), height=int(h))
     key = "epsilon" if knob == "relative_epsilon" else knob
     checked = RENDER_KEYS[key][0](value, f"render.{key}")

@@ -53,13 +53,15 @@ def parse_size(text: str, option: str = "--size") -> tuple[int, int]:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
         raise UsageError(f"{option} {printable(text)}: expected WIDTHxHEIGHT, e.g. 64x48") from None
-    if w < 1 or h < 1:
-        raise UsageError(f"{option} {text}: expected positive width and height")
-    if max(w, h) > limits.SIDE.value:
-        raise UsageError(f"{option} {text}: expected {limits.SIDE.advice()}")
-    if w * h > limits.PIXELS.value:
-        raise UsageError(f"{option} {text}: expected an image of {limits.PIXELS.advice()}")
+    problem = limits.size_problem(w, h)
+    if problem:
+        raise UsageError(f"{option} {printable(text)}: {problem}")
     return w, h
+
+
+SET_KEY_MAX = 200
+SET_KEY_PARTS = 16
+"""--set keys: the longest and deepest taken (every setting is render.KEY or camera.KEY)."""
 
 
 def parse_overrides(items: list[str], size: str | None) -> dict[str, Any]:
@@ -68,7 +70,10 @@ def parse_overrides(items: list[str], size: str | None) -> dict[str, Any]:
     for item in items:
         key, sep, text = item.partition("=")
         if not sep or not key:
-            raise UsageError(f"--set {item}: expected KEY=VALUE, e.g. render.max_steps=64")
+            raise UsageError(f"--set {printable(item)}: expected KEY=VALUE, e.g. render.max_steps=64")
+        if len(key) > SET_KEY_MAX or key.count(".") >= SET_KEY_PARTS:
+            raise UsageError(f"--set {printable(key)}: expected a key of at most {SET_KEY_PARTS} parts and "
+                             f"{SET_KEY_MAX} characters, e.g. render.max_steps (no setting is deeper)")
         try:
             value = tomllib.loads(f"v = {text}")["v"]
         except tomllib.TOMLDecodeError:

@@ -28,17 +28,16 @@ def run_workbook(args: argparse.Namespace) -> int:
     # the lessons and scenes are what the build reads: no output folder may be one of them
     out = check_output_dir(args.out, inputs=[LESSON_DIR, SCENES, *(lesson.path for lesson in LESSONS)])
     context()  # no EGL: one message, before any page
-    failed = []
+    failed: list[Path] = []
 
-    def pictures(path: Path, folder: Path) -> None:
+    def pictures(path: Path, folder: Path) -> bool:
         scene = load(str(path), parse_overrides([], args.size))
         passed = compare_with_gl(scene, str(path), folder, echo=lambda text: None)
         print(f"  {path.parent.name}/{path.stem}: {'rendered' if passed else 'OVER THE TOLERANCE'}", flush=True)
-        if not passed:
-            failed.append(path)
+        return passed
 
     started = time.monotonic()
-    pages = build(out, args.size, pictures, echo=print)
+    pages = build(out, args.size, pictures, echo=print, failed=failed)
     print(f"workbook: {pages[0]} and {len(pages) - 1} lesson pages in {time.monotonic() - started:.1f} s")
     if getattr(args, "serve", False):
         serve(out, args.port)

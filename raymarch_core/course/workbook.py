@@ -275,7 +275,7 @@ def scan_links(out: Path) -> None:
 
 def copy_tree(source: Path, target: Path) -> None:
     for path in source.rglob("*"):
-        if path.is_file() and path.name != ".done":
+        if path.is_file() and path.name not in (".done", PARITY):
             destination = target / path.relative_to(source)
             destination.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(path, destination)
@@ -441,10 +441,21 @@ LEARN = {
 }
 
 
-def build(out: Path, size: str = "320x240", pictures: Callable[[Path, Path], None] | None = None,
-          echo: Callable[[str], None] = lambda text: None) -> list[Path]:
+PARITY = ".parity"
+"""In a scene's cached folder: "passed", or "failed" where gl was over the tolerance."""
+
+
+def build(out: Path, size: str = "320x240", pictures: Callable[[Path, Path], bool] | None = None,
+          echo: Callable[[str], None] = lambda text: None, failed: list[Path] | None = None) -> list[Path]:
     """Write the workbook into ``out``; ``pictures(scene_path, folder)`` makes a scene's
-    reference.png, gl.png and diff.png in folder (cached: see Cache)."""
+    reference.png, gl.png and diff.png in folder and says whether gl is within the
+    tolerance (cached: see Cache).  ``failed`` gets every scene over it, the cached ones
+    included, so an unchanged rebuild gives the first build's verdict."""
+
+    def pictures_and_verdict(scene_path: Path, where: Path) -> None:
+        passed = pictures(scene_path, where)
+        (where / PARITY).write_text("failed" if passed is False else "passed")
+
     from ..paths import lesson_scenes
     from .diagrams import DIAGRAMS
     from .lessons import what_goes_wrong
@@ -473,8 +484,16 @@ def build(out: Path, size: str = "320x240", pictures: Callable[[Path, Path], Non
             written.copy(lesson.path / name, folder / name)
         figures = []
         for scene_path in lesson.scenes:
-            made = cache.folder(f"pictures {scene_path.stem}", lambda where, p=scene_path: pictures(p, where),
-                                scene_path.read_bytes(), size)
+            reused = cache.reused
+            made = cache.folder(f"pictures {scene_path.stem}",
+                                lambda where, p=scene_path: pictures_and_verdict(p, where), scene_path.read_bytes(),
+                                size)
+            if (made / PARITY).is_file() and (made / PARITY).read_text() == "failed":
+                if cache.reused > reused:  # said when it was made; said again, from the cache
+                    echo(f"  {scene_path.parent.name}/{scene_path.stem}: OVER THE TOLERANCE (as when it was "
+                         f"rendered; the cached verdict)")
+                if failed is not None:
+                    failed.append(scene_path)
             copy_tree(made, folder / "images" / scene_path.stem)
             data = live_data(scene_files[scene_path.stem], width, height)
             figures.append(live_figure(data, stills_html(scene_path.stem, size), lesson.number))
