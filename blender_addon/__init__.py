@@ -46,7 +46,8 @@ class IMPORT_SCENE_OT_raymarch(bpy.types.Operator, ImportHelper):  # noqa: N801 
         items=[("KEEP", "Keep as empty objects", "A CSG result with nothing inside becomes an empty mesh object"),
                ("SKIP", "Skip them", "A CSG result with nothing inside is left out")],
         default="KEEP", description="What to do with a CSG result that is empty (a warning names it either way)")
-    tolerance: FloatProperty(name="Tessellation tolerance", default=mesh.DEFAULT_TOLERANCE, min=1e-6, max=0.1,
+    tolerance: FloatProperty(name="Tessellation tolerance", default=mesh.DEFAULT_TOLERANCE,
+                             min=mesh.FINEST_TOLERANCE, max=0.1,
                              description="Largest distance between the mesh and the true surface, relative to "
                                          "the camera's distance from its target")
     sharp_angle: FloatProperty(name="Sharp edges above", default=0.5235988, min=0.0, max=3.1415927,

@@ -71,12 +71,22 @@ class Unary(Node):
         return (f"{prelude}    vec2r s = {children[0]}({q});\n    real d = s.x;\n"
                 f"    return vec2r({self.glsl_after(lit)}, s.y);\n")
 
-    def level_set_mesh(self, ctx, children: list, pad: float):
-        """A mesh of the zero set, in a box around the child's mesh padded by ``pad``."""
+    def level_set_mesh(self, ctx, children: list, pad: float, thinnest: tuple[str, float] | None = None):
+        """A mesh of the zero set, in a box around the child's mesh padded by ``pad``.
+        ``thinnest`` (key, width): a wall of that width, which a grid coarser than it would
+        miss (an empty mesh, or manifold3d's crash), so it is refused first."""
+        from .engines.mesh import MeshError
+
         box = children[0].bounding_box()
         pad += 8.0 * ctx.tolerance
+        bounds = tuple(v - pad for v in box[:3]) + tuple(v + pad for v in box[3:])
+        if thinnest is not None and thinnest[1] < ctx.grid_edge(bounds):
+            key, wall = thinnest
+            raise MeshError(f"its {key} makes a wall {wall:.3g} thick, thinner than the mesh's level-set grid "
+                            f"({ctx.grid_edge(bounds):.3g} here: the object's size / 96), which would lose it "
+                            "(the marcher draws it as it is; the mesh needs a thicker wall)")
         plain = replace(self, scale=1.0, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0))
-        return ctx.level_set(plain, tuple(v - pad for v in box[:3]) + tuple(v + pad for v in box[3:]))
+        return ctx.level_set(plain, bounds)
 
     def padded(self, box: Bounds, pad: float) -> Bounds:
         if box is None:
@@ -172,7 +182,7 @@ class Onion(Unary):
         return children[0]
 
     def mesh(self, ctx, children: list):
-        return self.level_set_mesh(ctx, children, self.thickness)
+        return self.level_set_mesh(ctx, children, self.thickness, thinnest=("thickness", 2.0 * self.thickness))
 
 
 # --- on the point ------------------------------------------------------------------------

@@ -499,3 +499,35 @@ def test_study_resolution_is_held_to_the_size_limits(tmp_path):
     assert "--knob resolution: '100000x100000' is out of range (expected at most" in one_clean_error(result)
     assert "RAYMARCH_MAX_SIDE" in result.stderr
     assert time.monotonic() - started < 30 and not (tmp_path / "study").exists()
+
+
+ONION = ('format = 1\n[camera]\nposition = [0.0, 0.8, 3.5]\ntarget = [0.0, 0.0, 0.0]\n[[objects]]\ntype = "onion"\n'
+         'thickness = {t}\nchildren = [{{type = "sphere", center = [0.0, 0.0, 0.0], radius = 0.7}}]\n')
+
+
+@pytest.mark.parametrize("tolerance", ["5e-324", "1e-300", "1e-7"])
+def test_mesh_tolerances_down_to_the_smallest_float_are_refused_in_one_line(tmp_path, tolerance):
+    started = time.monotonic()
+    result = cli("mesh", MASK, "-o", str(tmp_path / "m.stl"), "--tolerance", tolerance, timeout=60)
+    assert "--tolerance: expected at least 1e-06" in one_clean_error(result)
+    assert time.monotonic() - started < 30 and not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("thickness", ["1e-3", "1e-18"])
+def test_a_thin_onion_is_refused_by_mesh_with_its_key_path_and_no_file(tmp_path, thickness):
+    scene = tmp_path / "onion.toml"
+    scene.write_text(ONION.format(t=thickness))
+    result = cli("mesh", str(scene), "-o", str(tmp_path / "m.glb"), timeout=120)
+    line = one_clean_error(result)
+    assert "objects[0]: its thickness makes a wall" in line and "level-set grid" in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["onion.toml"]
+    assert cli("render", str(scene), "-o", str(tmp_path / "o.png"), "--size", "16x12").returncode == 0, \
+        "a scene that cannot be meshed still renders"
+
+
+def test_a_sphere_at_the_loaders_largest_radius_meshes(tmp_path):
+    scene = tmp_path / "huge.toml"
+    scene.write_text(ONION.split("[[objects]]")[0] + '[[objects]]\ntype = "sphere"\ncenter = [0.0, 0.0, 0.0]\n'
+                     "radius = 1e18\n")
+    result = cli("mesh", str(scene), "-o", str(tmp_path / "m.stl"), timeout=120)
+    assert result.returncode == 0 and "1 object" in result.stdout, result.stderr

@@ -158,5 +158,5 @@ def test_a_parity_failure_is_reported_again_by_an_unchanged_rebuild(tmp_path, mo
     build(tmp_path, "32x24", never, echo=print, failed=again)
     assert again == [bad]
     assert f"{bad.parent.name}/{bad.stem}: OVER THE TOLERANCE (as when it was rendered" in capsys.readouterr().out
-    assert not list(tmp_path.rglob(".parity"))[0].is_relative_to(tmp_path / LESSONS[2].folder), \
+    assert not next(iter(tmp_path.rglob(".parity"))).is_relative_to(tmp_path / LESSONS[2].folder), \
         "the verdict stays in the cache, not in the pages' images"

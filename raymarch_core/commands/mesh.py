@@ -13,9 +13,15 @@ def tolerance_value(text: str) -> float:
         value = float(text)
     except ValueError:
         value = math.nan
+    from ..engines.mesh import FINEST_TOLERANCE
+
     if not (math.isfinite(value) and value > 0.0):
         raise argparse.ArgumentTypeError(f"expected a positive number (relative to the camera's distance from its "
                                          f"target, as in the Blender build), got {text!r}")
+    if value < FINEST_TOLERANCE:
+        raise argparse.ArgumentTypeError(f"expected at least {FINEST_TOLERANCE:g}, got {text!r}: the Blender build's "
+                                         "finest too (finer, manifold3d's refinement takes ever longer for no "
+                                         "visible change)")
     return value
 
 

@@ -27,6 +27,10 @@ from ..vec import length, sub
 
 DEFAULT_TOLERANCE = 1e-4
 """Relative to the camera's distance from its target."""
+FINEST_TOLERANCE = 1e-6
+"""The finest tolerance taken (the CLI's --tolerance and the add-on's setting): below it,
+manifold3d's level-set refinement works ever longer (minutes at 1e-100, without end near
+the smallest floats) for no mesh a marcher's epsilon could tell apart."""
 MAX_SEGMENTS = 1024
 
 
@@ -47,14 +51,22 @@ class MeshContext:
 
     def segments(self, radius: float, multiple: int = 1) -> int:
         """Segments for a circle of this radius within the tolerance (a multiple of ``multiple``)."""
-        n = 8 if self.tolerance >= radius else max(8, math.ceil(math.pi / math.acos(1.0 - self.tolerance / radius)))
+        if self.tolerance >= radius:
+            n = 8
+        else:  # acos(1 - x) as 2 asin(sqrt(x / 2)): the same angle, without 1 - x rounding to 1
+            angle = 2.0 * math.asin(math.sqrt(0.5 * self.tolerance / radius))
+            n = MAX_SEGMENTS if angle * MAX_SEGMENTS <= math.pi else max(8, math.ceil(math.pi / angle))
         return -(-min(n, MAX_SEGMENTS) // multiple) * multiple
+
+    def grid_edge(self, bounds: tuple[float, ...]) -> float:
+        """The level-set grid's spacing in this box: a feature thinner than it may be lost."""
+        size = max(bounds[3] - bounds[0], bounds[4] - bounds[1], bounds[5] - bounds[2])
+        return max(size / 96.0, 4.0 * self.tolerance)
 
     def level_set(self, node: Node, bounds: tuple[float, ...]):
         """A mesh of an SDF's zero set (manifold's level_set counts positive as inside)."""
         f = compile_distance(node)
-        size = max(bounds[3] - bounds[0], bounds[4] - bounds[1], bounds[5] - bounds[2])
-        edge = max(size / 96.0, 4.0 * self.tolerance)
+        edge = self.grid_edge(bounds)
         return self.m3d.Manifold.level_set(lambda x, y, z: -f(x, y, z), list(bounds), edge, 0.0, self.tolerance)
 
 

@@ -289,3 +289,30 @@ def test_a_solid_manifold3d_refuses_names_its_key_path_and_leaves_nothing(fresh,
         build.import_scene(path, fresh, options=build.Options(booleans=booleans))
     assert (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.materials),
             len(bpy.data.collections)) == before
+
+
+@pytest.mark.parametrize("radius", [1e6, 1e12, 1e18])
+def test_a_sphere_as_large_as_the_loader_takes_imports_or_is_refused_with_its_key_path(fresh, tmp_path, radius):
+    """The segment count at a huge radius (acos(1 - tol / r) rounded to 0 once): it imports as a
+    closed mesh, or it is one MeshError naming the object."""
+    from raymarch_core.engines.mesh import MeshError
+
+    path = write(tmp_path, f'[[objects]]\ntype = "sphere"\ncenter = [0.0, 0.0, 0.0]\nradius = {radius!r}\n')
+    try:
+        collection = build.import_scene(path, fresh, options=build.Options())
+    except MeshError as err:
+        assert str(err).startswith(f"{path}: objects[0]"), err
+        return
+    (solid,) = mesh_objects(collection)
+    assert len(solid.data.polygons) > 0
+    assert max(abs(c) for v in solid.data.vertices for c in v.co) == pytest.approx(radius, rel=0.01)
+
+
+def test_a_thin_onion_is_refused_with_its_key_path_and_leaves_nothing(fresh, tmp_path):
+    from raymarch_core.engines.mesh import MeshError
+
+    path = write(tmp_path, '[[objects]]\ntype = "onion"\nthickness = 1e-9\n' + sphere(0.0, 0.7))
+    before = (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.materials))
+    with pytest.raises(MeshError, match=r"objects\[0\]: its thickness makes a wall 2e-09 thick, thinner than"):
+        build.import_scene(path, fresh, options=build.Options())
+    assert (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.materials)) == before
