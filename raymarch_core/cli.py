@@ -79,7 +79,7 @@ def run_command(args: argparse.Namespace) -> int:
     from .engines.gl import GLLimitError
     from .files import OutputError, kept_summary
     from .image import ImageError
-    from .render import WorkerError
+    from .render import WorkerError, WorkerKilledError
 
     try:
         return args.run(args)
@@ -105,6 +105,9 @@ def run_command(args: argparse.Namespace) -> int:
             return MISSING_PART
         if isinstance(err, ShaderError):
             error(f"the generated shader did not compile:\n{err}")
+            return FAILED
+        if isinstance(err, WorkerKilledError):  # from outside the program: said, not reported as a bug
+            error(str(err))
             return FAILED
         if isinstance(err, WorkerError):
             return internal_error(err, str(err))

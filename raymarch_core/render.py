@@ -266,6 +266,26 @@ class WorkerError(RuntimeError):
     Its message carries the worker's traceback as text."""
 
 
+class WorkerKilledError(WorkerError):
+    """A worker process was killed by a signal from outside (the OOM killer's SIGKILL, a
+    user's kill): not a bug, and said as such, with the signal's name."""
+
+
+def _ended(conn, process) -> WorkerError:
+    """Why a worker's pipe closed: its last words, or the signal that killed it."""
+    process.join(timeout=2)
+    code = process.exitcode
+    if code is not None and code < 0:
+        try:
+            name = signal.Signals(-code).name
+        except ValueError:
+            name = f"signal {-code}"
+        return WorkerKilledError(f"a worker process was killed by {name}"
+                            + (" (perhaps out of memory: the kernel's OOM killer sends SIGKILL)" if name == "SIGKILL"
+                               else "") + "; nothing was written")
+    return WorkerError(_last_words(conn))
+
+
 _worker: tuple[Shader, View, list[tuple[float, float]] | None] | None = None
 
 
@@ -408,6 +428,7 @@ def _pool(scene: Scene, bands: list[tuple[int, int]], workers: int) -> Iterator[
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     context = multiprocessing.get_context(method)
     processes, idle = [], []
+    owner: dict = {}
     try:
         with _signals_held():
             for _ in range(workers):
@@ -417,6 +438,7 @@ def _pool(scene: Scene, bands: list[tuple[int, int]], workers: int) -> Iterator[
                 theirs.close()
                 processes.append(process)
                 idle.append(mine)
+                owner[mine] = process
         todo = list(reversed(bands))
         busy: dict = {}
         while todo or busy:
@@ -425,13 +447,13 @@ def _pool(scene: Scene, bands: list[tuple[int, int]], workers: int) -> Iterator[
                 try:
                     conn.send(todo.pop())
                 except OSError:  # it ended already: its last words are still in the pipe
-                    raise WorkerError(_last_words(conn)) from None
+                    raise _ended(conn, owner[conn]) from None
                 busy[conn] = True
             for conn in multiprocessing.connection.wait(list(busy)):
                 try:
                     kind, payload = conn.recv()
                 except (EOFError, OSError):
-                    raise WorkerError(_last_words(conn)) from None
+                    raise _ended(conn, owner[conn]) from None
                 if kind == "error":
                     raise WorkerError(payload)
                 del busy[conn]

@@ -531,3 +531,39 @@ def test_a_sphere_at_the_loaders_largest_radius_meshes(tmp_path):
                      "radius = 1e18\n")
     result = cli("mesh", str(scene), "-o", str(tmp_path / "m.stl"), timeout=120)
     assert result.returncode == 0 and "1 object" in result.stdout, result.stderr
+
+
+@pytest.mark.parametrize("suffix", [".3mf", ".glb", ".stl", ".obj"])
+def test_a_mesh_write_to_a_full_disk_is_one_message_and_no_file(tmp_path, suffix):
+    """lib3mf's own file writer aborted the process (exit 134) on a full disk; every format
+    now gives the same line."""
+    def small_files() -> None:
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (20000, 20000))
+
+    out = tmp_path / f"a{suffix}"
+    result = subprocess.run([sys.executable, "-m", "raymarch_core", "mesh", str(SCENES / "lesson5" /
+                             "sphere_difference_cube.toml"), "-o", str(out)], cwd=ROOT, capture_output=True,
+                            text=True, preexec_fn=small_files, timeout=120)
+    message = one_clean_error(result)
+    assert f"a{suffix}: could not write it" in message and "nothing was written" in message
+    assert os.listdir(tmp_path) == []
+
+
+def test_a_worker_killed_by_sigkill_is_said_as_such_not_as_a_bug(tmp_path):
+    out = tmp_path / "x.png"
+    process = subprocess.Popen([sys.executable, "-m", "raymarch_core", "render", str(SCENES / "lesson6" /
+                                "workshop.toml"), "-o", str(out), "--size", "400x300", "--workers", "2",
+                                "--no-progress"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    workers: list[str] = []
+    while len(workers) < 2 and time.monotonic() < deadline:  # both workers started: the OOM killer's moment
+        time.sleep(0.2)
+        workers = subprocess.run(["pgrep", "-P", str(process.pid)], capture_output=True, text=True).stdout.split()
+    time.sleep(1.0)
+    os.kill(int(workers[0]), signal.SIGKILL)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 1, err
+    assert err.strip().splitlines() == ["raymarch: error: a worker process was killed by SIGKILL (perhaps out of "
+                                        "memory: the kernel's OOM killer sends SIGKILL); nothing was written"]
+    assert not out.exists() and os.listdir(tmp_path) == []

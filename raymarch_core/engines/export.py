@@ -114,4 +114,32 @@ def _write_3mf(parts: list, path: Path) -> None:
         model.AddBuildItem(obj, wrapper.GetIdentityTransform())
     writer = model.QueryWriter("3mf")
     writer.SetDecimalPrecision(9)
-    writer.WriteToFile(str(path))
+    write_through_python(lib3mf, writer, path)
+
+
+def write_through_python(lib3mf, writer, path: Path) -> None:
+    """lib3mf's bytes, written to ``path`` by Python: lib3mf's own WriteToFile ends the whole
+    process (a C++ terminate, exit 134) when the disk is full; here the first OSError is kept,
+    the rest of lib3mf's bytes are dropped, and the error is raised once lib3mf is done."""
+    import ctypes
+
+    failed: list[OSError] = []
+    with open(path, "wb") as handle:
+        def write(data: int, count: int, user) -> None:
+            if not failed:
+                try:
+                    handle.write(ctypes.string_at(data, count))
+                except OSError as err:
+                    failed.append(err)
+
+        def seek(position: int, user) -> None:
+            if not failed:
+                try:
+                    handle.seek(position)
+                except OSError as err:
+                    failed.append(err)
+
+        callbacks = lib3mf.WriteCallback(write), lib3mf.SeekCallback(seek)  # kept alive through the call
+        writer.WriteToCallback(*callbacks, None)
+        if failed:
+            raise failed[0]
