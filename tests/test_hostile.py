@@ -567,3 +567,41 @@ def test_a_worker_killed_by_sigkill_is_said_as_such_not_as_a_bug(tmp_path):
     assert err.strip().splitlines() == ["raymarch: error: a worker process was killed by SIGKILL (perhaps out of "
                                         "memory: the kernel's OOM killer sends SIGKILL); nothing was written"]
     assert not out.exists() and os.listdir(tmp_path) == []
+
+
+def test_preview_with_a_backend_that_is_not_installed_is_one_line(tmp_path):
+    import importlib.util
+
+    if importlib.util.find_spec("glfw") is not None:
+        pytest.skip("glfw is installed here")
+    result = cli("preview", MASK, "--backend", "glfw", "-o", str(tmp_path / "shots"),
+                 env=dict(os.environ, DISPLAY=":9"), timeout=60)
+    assert "--backend glfw needs the glfw package" in one_clean_error(result, code=3)
+
+
+def test_lesson_new_over_a_marcher_that_is_not_utf8_leaves_it_and_says_so(tmp_path):
+    mine = tmp_path / "mymarcher.py"
+    mine.write_bytes(b"\xff\xfe not text\n")
+    result = cli("lesson", "3", "--new", str(tmp_path), timeout=60)
+    assert "this is not UTF-8 text (byte 0xff at position 0)" in one_clean_error(result)
+    assert mine.read_bytes() == b"\xff\xfe not text\n" and os.listdir(tmp_path) == ["mymarcher.py"]
+
+
+ESCAPING = ('format = 1\n[camera]\nposition = [0.0, 0.8, 3.5]\ntarget = [0.0, 0.0, 0.0]\n'
+            '[materials."a\\nFAKE LINE\\u001b[2J"]\ncolor = [1.0, 0.0, 0.0]\n[[objects]]\ntype = "sphere"\n'
+            'center = [0.0, 0.0, 0.0]\nradius = 0.5\nmaterial = "a\\nFAKE LINE\\u001b[2J"\n')
+
+
+@pytest.mark.parametrize("command", ["check", "render", "mesh", "compare"])
+def test_a_newline_and_an_escape_in_names_and_paths_are_printed_escaped(tmp_path, command):
+    folder = tmp_path / "in\nFAKE LINE\x1b[2J"
+    folder.mkdir()
+    scene = folder / "scene.toml"
+    scene.write_text(ESCAPING)
+    out = {"check": [], "render": ["-o", str(folder / "x\n.png"), "--size", "16x12"],
+           "mesh": ["-o", str(folder / "x\n.stl"), "--tolerance", "1e-2"],
+           "compare": ["-o", str(folder / "cmp\n"), "--size", "16x12"]}[command]
+    result = cli(command, str(scene), *out, timeout=120)
+    assert result.returncode == 0, result.stderr
+    for line in (result.stdout + result.stderr).splitlines():
+        assert "\x1b" not in line and not line.startswith("FAKE LINE"), line

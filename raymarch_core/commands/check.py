@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from collections import Counter
 
+from ..schema import printable
 from .common import load, printable_lines
 
 
@@ -18,7 +19,7 @@ def summary(scene) -> str:
     cam, r = scene.camera, scene.render
     eps = f"{r.epsilon:g} ({'relative: epsilon * t' if r.relative_epsilon else 'absolute'})"
     lines = [
-        f"{scene.source}: valid, format 1",
+        f"{printable(str(scene.source))}: valid, format 1",
         f"camera     {_v(cam.position)} -> {_v(cam.target)}, up {_v(cam.up)}, fov {cam.fov:g}",
         f"image      {r.width}x{r.height}, background {_v(r.background)}",
         f"shading    {r.shading}, shadows {r.shadows}"
@@ -32,7 +33,7 @@ def summary(scene) -> str:
         lines.append(f"light {k}    {light.type} {where}, colour {_v(light.color)}, intensity {light.intensity:g}")
     if not scene.lights:
         lines.append("lights     none (lit surfaces show only their ambient term)")
-    lines.append("materials  " + ", ".join(m.name for m in scene.materials))
+    lines.append("materials  " + ", ".join(printable(m.name) for m in scene.materials))
     counts = Counter(node.type_name for node in scene.nodes())
     lines.append(f"objects    {len(scene.objects)} top-level, {sum(counts.values())} nodes: "
                  + ", ".join(f"{n} x{c}" for n, c in counts.items()))

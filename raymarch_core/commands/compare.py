@@ -25,7 +25,7 @@ def run_compare_mesh(args: argparse.Namespace, scene, folder: Path) -> int:
     built = time.perf_counter() - start
     reference, seconds = render_timed(scene, args.workers, args.progress, label=Path(args.scene).name)
     result, disagreement = compare_mesh(reference, mesh_depth(scene, solids), scene.render.max_steps)
-    print(f"{args.scene}: the marcher against manifold3d meshes ({built:.2f} s to build), "
+    print(f"{printable(args.scene)}: the marcher against manifold3d meshes ({built:.2f} s to build), "
           f"{scene.render.width}x{scene.render.height}")
     print(result.report())
     folder.mkdir(parents=True, exist_ok=True)
@@ -49,7 +49,7 @@ def run_compare_mesh(args: argparse.Namespace, scene, folder: Path) -> int:
     band = np.zeros(disagreement.shape, dtype=bool)
     panels.append(heatmap(disagreement, band, 4.0 * scene.render.epsilon + 0.01))
     write_pixels(np.concatenate(panels, axis=1), folder / "side_by_side.png", ("R", "G", "B"))
-    print(f"images       {folder / 'side_by_side.png'} (marcher | "
+    print(f"images       {printable(str(folder / 'side_by_side.png'))} (marcher | "
           + ("Blender | " if args.against == "blender" else "") + "mesh against marched depth)")
     print(f"time         marcher {seconds:.2f} s")
     return 0
@@ -82,5 +82,5 @@ def compare_with_gl(scene, label: str, folder: Path, precision: str = "single", 
     echo(f"{printable(label)}: reference (float64, {workers or 'all'} cores) against gl ({renderer_name()})")
     echo(comparison.report())
     written = write_comparison(reference, gl_frame, disagreement, folder, precision, steps_shading)
-    echo("images       " + ", ".join(str(p) for p in written))
+    echo("images       " + ", ".join(printable(str(p)) for p in written))
     return comparison.passed

@@ -69,6 +69,10 @@ def grow_marcher(lesson, folder: Path) -> int:
         path, added = grow(folder, lesson.number)
     except OSError as err:
         raise UsageError(f"{folder / 'mymarcher.py'}: cannot write it: {err.strerror or err}") from None
+    except UnicodeDecodeError as err:
+        raise UsageError(f"{folder / 'mymarcher.py'}: this is not UTF-8 text (byte 0x{err.object[err.start]:02x} at "
+                         f"position {err.start}), so --new cannot add to it; it was left as it is (save it as "
+                         "UTF-8, or choose another folder)") from None
     if added:
         print(f"{'added to' if existed else 'started'} {path}: lesson {lesson.number}'s "
               f"{', '.join(added)} (each raises NotImplementedError until you write it)")

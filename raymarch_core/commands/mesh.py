@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from ..schema import printable
 from .common import UsageError, load
 
 
@@ -46,7 +47,7 @@ def run_mesh(args: argparse.Namespace) -> int:
     except MeshError as err:  # a node manifold3d could not build, or a repeat past its copies
         raise UsageError(f"{err}; nothing was written") from None
     for part in written:
-        print(f"  {part.name}: {part.triangles:,} triangles, volume {part.volume:.6g}")
-    print(f"{args.out}: {len(written)} object{'s' if len(written) != 1 else ''}, "
+        print(f"  {printable(part.name)}: {part.triangles:,} triangles, volume {part.volume:.6g}")
+    print(f"{printable(str(args.out))}: {len(written)} object{'s' if len(written) != 1 else ''}, "
           f"{sum(p.triangles for p in written):,} triangles (tolerance {args.tolerance:g})")
     return 0

@@ -23,6 +23,12 @@ def run_preview(args: argparse.Namespace) -> int:
                   f"raymarch render {printable(args.scene)} -o scene.png --engine gl")
     if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise GLUnavailableError(no_display.format("DISPLAY is not set"))
+    import importlib.util
+
+    if importlib.util.find_spec(args.backend) is None:  # the window library --backend names
+        raise GLUnavailableError(f"--backend {args.backend} needs the {args.backend} package, which is not installed: "
+                                 f"pip install {args.backend} (or leave --backend out: pyglet comes with "
+                                 "'raymarch-workbook[preview]')")
     try:
         from ..course.preview import run
     except ImportError as err:
