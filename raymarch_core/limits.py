@@ -58,6 +58,9 @@ MESH_COPIES = Limit("RAYMARCH_MAX_MESH_COPIES", 4096, "copies of a repeat in a m
 SAMPLES = Limit("RAYMARCH_MAX_SAMPLES", 16, "anti-aliasing samples per pixel side (16: 256 rays a pixel)")
 AO_SAMPLES = Limit("RAYMARCH_MAX_AO_SAMPLES", 64, "ambient-occlusion samples")
 NODES = Limit("RAYMARCH_MAX_NODES", 1_000, "nodes")
+LIGHTS = Limit("RAYMARCH_MAX_LIGHTS", 8, "lights")
+"""The gl engine writes each light into the shader: on llvmpipe, 8 soft-shadowed lights with
+mirrors compile in about a second, 12 in five, 16 in minutes (the scenes here use 2)."""
 DEPTH = Limit("RAYMARCH_MAX_DEPTH", 64, "levels of nested nodes")
 SCENE_BYTES = Limit("RAYMARCH_MAX_SCENE_BYTES", 1_048_576, "bytes")
 WORKERS = Limit("RAYMARCH_MAX_WORKERS", 256, "worker processes")

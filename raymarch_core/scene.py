@@ -312,6 +312,9 @@ def _read_scene(data: dict[str, Any], source: str) -> Scene:
     camera = _read_camera(data["camera"], warnings)
     render = Render(**read_table(data.get("render", {}), "render", RENDER_KEYS))
     check_pixels(render)
+    if len(_array(data, "lights")) > limits.LIGHTS.value:
+        raise KeyPathError(f"lights[{limits.LIGHTS.value}]", f"a scene of {limits.LIGHTS.advice()}",
+                           problem=f"{len(data['lights'])} lights")
     lights = tuple(_read_light(v, f"lights[{k}]") for k, v in enumerate(_array(data, "lights")))
     materials = _read_materials(data.get("materials", {}))
     names = {m.name for m in materials}

@@ -605,3 +605,28 @@ def test_a_newline_and_an_escape_in_names_and_paths_are_printed_escaped(tmp_path
     assert result.returncode == 0, result.stderr
     for line in (result.stdout + result.stderr).splitlines():
         assert "\x1b" not in line and not line.startswith("FAKE LINE"), line
+
+
+def lit_scene(lights: int) -> str:
+    return ('format = 1\n[camera]\nposition = [0.0, 0.8, 3.5]\ntarget = [0.0, 0.0, 0.0]\n[render]\n'
+            'shadows = "soft"\nmax_bounces = 2\n'
+            + "".join(f'[[lights]]\ntype = "point"\nposition = [{0.1 * k}, 3.0, 4.0]\nintensity = 0.1\n'
+                      for k in range(lights))
+            + '[[objects]]\ntype = "sphere"\ncenter = [0.0, 0.0, 0.0]\nradius = 0.5\n'
+              '[[objects]]\ntype = "plane"\nnormal = [0.0, 1.0, 0.0]\noffset = 0.5\n')
+
+
+def test_lights_at_the_cap_render_in_gl_and_one_more_is_refused(tmp_path):
+    from raymarch_core import limits
+
+    at_cap, over = tmp_path / "at_cap.toml", tmp_path / "over.toml"
+    at_cap.write_text(lit_scene(limits.LIGHTS.value))
+    over.write_text(lit_scene(limits.LIGHTS.value + 1))
+    started = time.monotonic()
+    result = cli("render", str(at_cap), "-o", str(tmp_path / "x.png"), "--engine", "gl", "--size", "32x24")
+    assert result.returncode == 0, result.stderr
+    assert time.monotonic() - started < 60, "the shader of a scene at the cap compiles in seconds"
+    result = cli("render", str(over), "-o", str(tmp_path / "y.png"), "--engine", "gl", "--size", "32x24")
+    assert f"lights[{limits.LIGHTS.value}]: {limits.LIGHTS.value + 1} lights; expected a scene of at most" \
+        in one_clean_error(result) and "RAYMARCH_MAX_LIGHTS" in result.stderr
+    assert not (tmp_path / "y.png").exists()
