@@ -30,14 +30,24 @@ from raymarch_core.commands.workbook import make_server  # noqa: E402
 from raymarch_core.course.lessons import LESSONS  # noqa: E402
 
 
-def ready_after(browser: Browser, url: str) -> float:
+def ready_after(browser: Browser, url: str) -> tuple[float, dict]:
+    """Seconds from opening the page to "Ready", and the worker's stages (ms: when the page
+    started it, then from its start: checksums checked, Pyodide loaded, raymarch.zip
+    unpacked, the grader imported)."""
     started = time.monotonic()
     browser.goto(url)
     while not browser.evaluate("(document.querySelector('.exercise-status') || {}).textContent?.startsWith('Ready')"):
         if time.monotonic() - started > 300:
             raise SystemExit(f"{url}: the panel never became ready")
         time.sleep(0.05)
-    return time.monotonic() - started
+    return time.monotonic() - started, browser.evaluate("raymarch.workerTimes")
+
+
+def stages(times: dict) -> str:
+    return (f"worker started {times['started'] / 1000:.1f} s after the page opened; then checksums "
+            f"{times['checked'] / 1000:.1f} s, Pyodide loaded {times['loaded'] / 1000:.1f} s, raymarch.zip unpacked "
+            f"{times['unpacked'] / 1000:.1f} s, the grader imported {times['imported'] / 1000:.1f} s (from the "
+            "worker's start; the first three at once)")
 
 
 def page_check(browser: Browser, number: int, text: str) -> float:
@@ -89,8 +99,10 @@ def main() -> None:
             rows.append((lesson.number, page, cli))
     server.shutdown()
     print(f"Machine: {machine()}; headless Chromium with SwiftShader, Pyodide 0.29.5\n")
-    print(f"from opening a lesson page to the first possible check: {first:.1f} s (a fresh browser), "
-          f"{again:.1f} s (the page opened again)\n")
+    print(f"from opening a lesson page to the first possible check: {first[0]:.1f} s (a fresh browser), "
+          f"{again[0]:.1f} s (the page opened again)\n")
+    print(f"- a fresh browser: {stages(first[1])}")
+    print(f"- opened again: {stages(again[1])}\n")
     print(f"a check of the lesson's solution at 160x120, the reference's picture kept, median of {args.runs}:\n")
     print("| lesson | in the page, s | `raymarch lesson N --check`, s | page / command |")
     print("|---|---:|---:|---:|")
