@@ -521,6 +521,17 @@ def limit_vec3(value, path: str) -> tuple[int, int, int]:
     return tuple(value)
 
 
+def copies_in(node, ctx) -> int:
+    """How many copies of its leaves a node's mesh holds: each repeat multiplies what is below
+    it, the other nodes add their children's (checked before manifold3d is called, which
+    aborts the process when a mesh outgrows its memory)."""
+    below = sum(copies_in(child, ctx) for child in node.children) if node.children else 1
+    if isinstance(node, Repeat):
+        tops = node.tops(ctx)
+        return below * (2 * tops[0] + 1) * (2 * tops[1] + 1) * (2 * tops[2] + 1)
+    return below
+
+
 @register
 @dataclass(frozen=True, kw_only=True)
 class Repeat(Unary):
@@ -666,19 +677,27 @@ class Repeat(Unary):
         from .limits import MESH_COPIES
 
         reach = ctx.plane_half_size + sum(c * c for c in ctx.plane_centre) ** 0.5
-        tops = [0 if s == 0.0 else (self.limit[k] if self.limit is not None else int(reach / s))
-                for k, s in enumerate(self.period)]
+        tops = self.tops(ctx)
         count = (2 * tops[0] + 1) * (2 * tops[1] + 1) * (2 * tops[2] + 1)
-        if count > MESH_COPIES.value:
+        inner = copies_in(self.children[0], ctx)  # a repeat inside this one: its copies, copied again
+        if count * inner > MESH_COPIES.value:
             from .engines.mesh import MeshError
 
             if self.limit is not None:
                 what, fix = "its limit", "give it a smaller limit"
             else:
                 what, fix = f"an infinite repeat reaching {reach:g} from the origin", "give it a limit"
-            raise MeshError(f"a repeat would need {count:,} copies for {what}; a mesh holds at most "
+            if inner > 1:
+                what += f", of a child that holds {inner:,} copies already (the repeats inside it)"
+            raise MeshError(f"a repeat would need {count * inner:,} copies for {what}; a mesh holds at most "
                             f"{MESH_COPIES.value:,} ({MESH_COPIES.variable} raises it): {fix}")
         return self.offsets(tops)
+
+    def tops(self, ctx) -> list[int]:
+        """The largest |k| a mesh holds on each axis (0 on an axis not repeated)."""
+        reach = ctx.plane_half_size + sum(c * c for c in ctx.plane_centre) ** 0.5
+        return [0 if s == 0.0 else (self.limit[k] if self.limit is not None else int(reach / s))
+                for k, s in enumerate(self.period)]
 
     def offsets(self, tops) -> list[tuple[float, float, float]]:
         """Every k * period with |k| <= top on each axis (0 on an axis not repeated)."""

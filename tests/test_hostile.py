@@ -630,3 +630,24 @@ def test_lights_at_the_cap_render_in_gl_and_one_more_is_refused(tmp_path):
     assert f"lights[{limits.LIGHTS.value}]: {limits.LIGHTS.value + 1} lights; expected a scene of at most" \
         in one_clean_error(result) and "RAYMARCH_MAX_LIGHTS" in result.stderr
     assert not (tmp_path / "y.png").exists()
+
+
+NESTED = ('format = 1\n[camera]\nposition = [0.0, 8.0, 30.0]\ntarget = [0.0, 0.0, 0.0]\n[[objects]]\ntype = "repeat"\n'
+          'period = [40.0, 0.0, 40.0]\nlimit = [{outer}, 0, {outer}]\n[[objects.children]]\ntype = "repeat"\n'
+          'period = [1.0, 0.0, 1.0]\nlimit = [{inner}, 0, {inner}]\n[[objects.children.children]]\ntype = "sphere"\n'
+          'center = [0.0, 0.0, 0.0]\nradius = 0.3\n')
+
+
+@pytest.mark.parametrize(("outer", "inner", "copies"), [(5, 20, "203,401"), (0, 10_000, "400,040,001")])
+def test_nested_repeats_and_a_repeat_far_over_the_copy_limit_are_refused_before_manifold3d(tmp_path, outer, inner,
+                                                                                           copies):
+    """Each repeat within the copy limit, their product over it (manifold3d aborted the
+    process, exit 134); or one repeat far over it."""
+    scene = tmp_path / "nested.toml"
+    scene.write_text(NESTED.format(outer=outer, inner=inner))
+    started = time.monotonic()
+    result = cli("mesh", str(scene), "-o", str(tmp_path / "m.glb"), "--tolerance", "1e-2", timeout=120)
+    line = one_clean_error(result)
+    assert "objects[0]" in line and f"would need {copies} copies" in line and "RAYMARCH_MAX_MESH_COPIES" in line
+    assert time.monotonic() - started < 30
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["nested.toml"]
