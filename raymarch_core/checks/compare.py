@@ -99,7 +99,16 @@ class Comparison:
     def passed(self) -> bool:
         if self.precision == "double":
             return self.max_outside_band <= DOUBLE_TOLERANCE and self.disagree_outside_band == 0
-        return self.fraction_over <= 1.0 - PASS_FRACTION and self.disagree_outside_band == 0
+        return self.pixels_over <= self.pixels_allowed and self.disagree_outside_band == 0
+
+    @property
+    def pixels_over(self) -> int:
+        return round(self.fraction_over * self.width * self.height)
+
+    @property
+    def pixels_allowed(self) -> float:
+        """0.1% of the pixels, and never less than one: at 8x6, 0.1% is a twentieth of a pixel."""
+        return max(1.0, (1.0 - PASS_FRACTION) * self.width * self.height)
 
     def report(self) -> str:
         pixels = self.width * self.height
