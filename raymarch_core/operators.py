@@ -313,12 +313,14 @@ class Turn(Unary):
             raise KeyPathError(f"{path}.children[0]", f"a bounded node ({self.type_name}'s bound is derived from "
                                                       "the child's radius about the axis)", self.children[0].type_name)
 
-    def reach(self) -> tuple[float, float, float]:
-        """(rho_max, lowest and highest coordinate along the axis) of the child's bounds."""
+    def reach(self, box: Bounds = None) -> tuple[float, float, float]:
+        """(rho_max, lowest and highest coordinate along the axis) of the child's bounds
+        (``box``, where the caller has it: computing it again at every level of a chain of
+        turns took time 2^depth)."""
         from .cull import placed_box
         from .sdf import splitter
 
-        lo, hi = placed_box(self.children[0])[0]
+        lo, hi = box if box is not None else placed_box(self.children[0])[0]
         split = splitter(self.axis)
         corners = [split(x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
         rho = max(sqrt(a * a + b * b) for a, b, _ in corners)
@@ -332,8 +334,8 @@ class Turn(Unary):
         """L(rho_max): the stretch within the child's cylinder."""
         return self.stretch(self.reach()[0])
 
-    def region(self) -> Cylinder:
-        rho, low, high = self.reach()
+    def region(self, box: Bounds = None) -> Cylinder:
+        rho, low, high = self.reach(box)
         centre = tuple(0.5 * (low + high) if a == self.axis else 0.0 for a in "xyz")
         return Cylinder(center=centre, axis=self.axis, radius=rho, half_height=max(0.5 * (high - low), 1e-12))
 
@@ -403,7 +405,7 @@ class Turn(Unary):
                 f"    return vec2r(max({self.glsl_divided('op_s2.x', lit)}, {self.glsl_region(p, lit)}), op_s2.y);\n")
 
     def bounds(self, children: list[Bounds]) -> Bounds:
-        return self.region().bounds()
+        return self.region(children[0]).bounds()
 
     def mesh(self, ctx, children: list):
         lo, hi = self.region().bounds()

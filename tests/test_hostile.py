@@ -651,3 +651,43 @@ def test_nested_repeats_and_a_repeat_far_over_the_copy_limit_are_refused_before_
     assert "objects[0]" in line and f"would need {copies} copies" in line and "RAYMARCH_MAX_MESH_COPIES" in line
     assert time.monotonic() - started < 30
     assert sorted(p.name for p in tmp_path.iterdir()) == ["nested.toml"]
+
+
+def _inline(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return repr(value)
+    if isinstance(value, str):
+        return '"' + value + '"'
+    if isinstance(value, list):
+        return "[" + ", ".join(_inline(v) for v in value) + "]"
+    return "{" + ", ".join(f"{k} = {_inline(v)}" for k, v in value.items()) + "}"
+
+
+def test_check_of_every_operator_nested_to_the_depth_limit_stays_quick(tmp_path):
+    """A chain of twists recomputed its child's box twice a level: 2^depth (0.3 s at 12
+    levels, no end at the limit's 62).  Now each level's box is computed once.  Through
+    `raymarch check` in a process of its own, so a regression fails here, not hangs."""
+    from raymarch_core import limits
+    from raymarch_core.nodes import NODE_TYPES
+
+    for name, cls in NODE_TYPES.items():
+        if cls.ARITY[0] < 1:
+            continue
+        example = cls.EXAMPLES[0]
+        node = {"type": "sphere", "center": [0.0, 0.0, 0.0], "radius": 0.5}
+        for _ in range(limits.DEPTH.value - 2):
+            node = {**{k: v for k, v in example.items() if k != "children"}, "type": name,
+                    "children": [node, *example["children"][1:]]}
+        text = ("format = 1\nobjects = [" + _inline(node) + "]\n[camera]\nposition = [0.0, 0.8, 3.5]\n"
+                "target = [0.0, 0.0, 0.0]\n")
+        scene = tmp_path / f"{name}.toml"
+        scene.write_text(text)
+        started = time.monotonic()
+        try:
+            result = cli("check", str(scene), timeout=30)
+        except subprocess.TimeoutExpired:
+            pytest.fail(f"raymarch check of {name} nested {limits.DEPTH.value - 2} deep ran past 30 s")
+        assert result.returncode == 0, result.stderr
+        assert time.monotonic() - started < 10.0, f"{name}: with Python's start, a second or so is due"
