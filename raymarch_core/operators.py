@@ -80,10 +80,11 @@ class Unary(Node):
         box = children[0].bounding_box()
         pad += 8.0 * ctx.tolerance
         bounds = tuple(v - pad for v in box[:3]) + tuple(v + pad for v in box[3:])
-        if thinnest is not None and thinnest[1] < ctx.grid_edge(bounds):
+        edge = ctx.grid_edge(bounds)
+        if thinnest is not None and thinnest[1] < edge:
             key, wall = thinnest
             raise MeshError(f"its {key} makes a wall {wall:.3g} thick, thinner than the mesh's level-set grid "
-                            f"({ctx.grid_edge(bounds):.3g} here: the object's size / 96), which would lose it "
+                            f"({edge:.3g} here: the object's size / 96), which would lose it "
                             "(the marcher draws it as it is; the mesh needs a thicker wall)")
         plain = replace(self, scale=1.0, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0))
         return ctx.level_set(plain, bounds)
@@ -678,7 +679,7 @@ class Repeat(Unary):
         see from the camera, measured generously).  At most limits.MESH_COPIES of them."""
         from .limits import MESH_COPIES
 
-        reach = ctx.plane_half_size + sum(c * c for c in ctx.plane_centre) ** 0.5
+        reach = self.mesh_reach(ctx)
         tops = self.tops(ctx)
         count = (2 * tops[0] + 1) * (2 * tops[1] + 1) * (2 * tops[2] + 1)
         inner = copies_in(self.children[0], ctx)  # a repeat inside this one: its copies, copied again
@@ -695,9 +696,14 @@ class Repeat(Unary):
                             f"{MESH_COPIES.value:,} ({MESH_COPIES.variable} raises it): {fix}")
         return self.offsets(tops)
 
+    @staticmethod
+    def mesh_reach(ctx) -> float:
+        """How far from the origin an infinite repeat's mesh reaches: all the marcher sees."""
+        return ctx.plane_half_size + sum(c * c for c in ctx.plane_centre) ** 0.5
+
     def tops(self, ctx) -> list[int]:
         """The largest |k| a mesh holds on each axis (0 on an axis not repeated)."""
-        reach = ctx.plane_half_size + sum(c * c for c in ctx.plane_centre) ** 0.5
+        reach = self.mesh_reach(ctx)
         return [0 if s == 0.0 else (self.limit[k] if self.limit is not None else int(reach / s))
                 for k, s in enumerate(self.period)]
 
