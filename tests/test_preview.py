@@ -44,10 +44,32 @@ class Window:
         self.process = subprocess.Popen(
             [sys.executable, "-m", "raymarch_core", "preview", str(scene), "--size", f"{SIZE[0]}x{SIZE[1]}",
              "-o", str(out)], cwd=ROOT, env=self.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        found = self.xdotool("search", "--sync", "--name", "raymarch preview", timeout=60)
-        self.id = found.split()[0]
-        self.xdotool("windowfocus", "--sync", self.id)
         self.shots = 0
+        try:
+            # --onlyvisible: the window exists, and is named, before it is mapped, and an
+            # unmapped window cannot take the keyboard focus. GLFW sets no _NET_WM_PID, so the
+            # name finds it; each test closes its window, and a failed start kills it (below)
+            found = self.xdotool("search", "--sync", "--onlyvisible", "--name", "raymarch preview",
+                                 timeout=60)
+            self.id = found.split()[0]
+            self.focus()
+        except BaseException:
+            self.process.kill()  # a window left open would take the next test's keys
+            self.process.communicate()
+            raise
+
+    def focus(self) -> None:
+        """Give the window the keyboard; with no window manager, retry until the X server agrees."""
+        deadline = time.time() + 30
+        while True:
+            done = subprocess.run(["xdotool", "windowfocus", "--sync", self.id], env=self.env,
+                                  capture_output=True, text=True, timeout=20)
+            if done.returncode == 0:
+                return
+            if time.time() > deadline or self.process.poll() is not None:
+                raise AssertionError(f"the preview window never took the keyboard focus: {done.stderr.strip()}"
+                                     f" (preview exit code {self.process.poll()})")
+            time.sleep(0.2)
 
     def xdotool(self, *args: str, timeout: float = 20) -> str:
         return subprocess.run(["xdotool", *args], env=self.env, capture_output=True, text=True,
