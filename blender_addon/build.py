@@ -116,6 +116,8 @@ def import_scene(path: str | Path, bl_scene=None, booleans: str = "MANIFOLD3D",
 
 def build_into(sc, source: str, bl_scene, options: Options, made: Made, manifold3d):
     ctx = mesh.context_for(sc, manifold3d, options.tolerance)
+    for k, node in enumerate(sc.objects):  # what no mesh can hold, refused before any is built
+        mesh.check_tree(node, ctx, f"{sc.source}: objects[{k}]")
     solids = mesh.build_scene(sc, manifold3d, options.tolerance) if options.booleans == "MANIFOLD3D" else None
     collection = made.add(bpy.data.collections.new(f"raymarch {Path(source).stem}"))
     collection[SOURCE] = source

@@ -75,6 +75,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def run_command(args: argparse.Namespace) -> int:
     """Run one parsed command; every failure becomes one line on stderr and an exit code."""
+    from .budget import BudgetError
     from .engines.blender import BlenderError
     from .engines.gl import GLLimitError
     from .files import OutputError, kept_summary
@@ -83,7 +84,7 @@ def run_command(args: argparse.Namespace) -> int:
 
     try:
         return args.run(args)
-    except (SceneError, UsageError, OutputError, ImageError, GLLimitError, BlenderError) as err:
+    except (SceneError, UsageError, OutputError, ImageError, GLLimitError, BlenderError, BudgetError) as err:
         error(str(err))
         return BAD_INPUT
     except Terminated:

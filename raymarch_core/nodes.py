@@ -15,9 +15,12 @@ nothing outside the node classes asks which kind a node is:
                function names (``glsl_sample_body``: the same returning (d, material))
 ``spans``      the analytic face: the intervals of t where a ray is inside it, from its
                children's (or :class:`NoGroundTruth`: it has no exact intersection)
-``mesh``       the mesh face: a manifold3d solid from its children's
+``mesh``       the mesh face: a manifold3d solid from its children's (``check_mesh``: what it
+               refuses, asked of every node before any is built)
 ``bounds``     a conservative box around its surface, from its children's (None: unbounded)
 ``halfspace``  (n, offset) when its distance is exactly n . p + offset (escape.py), else None
+``calls_per_child``  how many times one evaluation calls each child's SDF, at most (the work
+               budget, budget.py): 1, but a repeat's cells
 ``blender_boolean``  the Blender face: the Boolean modifier operation that builds it
                from its children's meshes, or None (built as one manifold3d mesh)
 ``EXAMPLES``   a few node tables for the tests that walk the registry
@@ -154,6 +157,10 @@ class Node:
         """A manifold3d solid in the node's own frame (see mesh.py), from the children's."""
         raise NotImplementedError(f"{self.type_name} has no mesh")
 
+    def check_mesh(self, ctx) -> None:
+        """Refuse, before any mesh of the scene is built, what this node's mesh face would
+        refuse or crash on (raise MeshError); most nodes can only tell once their children are built."""
+
     def bounds(self, children: list[Bounds]) -> Bounds:
         """A box holding the surface, in the node's own frame, from the children's."""
         return None
@@ -169,6 +176,10 @@ class Node:
         """(unit n, offset) when the distance is exactly n . p + offset, a half-space (a shadow
         ray receding from one can never meet it: escape.py); None for everything else."""
         return None
+
+    def calls_per_child(self) -> float:
+        """The most times one evaluation of this node calls each child (budget.py)."""
+        return 1.0
 
     blender_boolean: ClassVar[str | None] = None
     """The Blender Boolean modifier operation ("UNION", ...) that combines the children's

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from math import cos, radians, sin, sqrt
+from math import cos, prod, radians, sin, sqrt
 from typing import ClassVar
 
 from .nodes import CHILDREN, SDF, Bounds, Node, register
@@ -584,6 +584,14 @@ class Repeat(Unary):
         return [(k, s, lo[k], hi[k], -1 if self.limit is None else self.limit[k])
                 for k, s in enumerate(self.period) if s > 0.0]
 
+    def cells_per_axis(self) -> list[int]:
+        """The most cells one evaluation visits on each repeated axis (the GLSL loops' bounds)."""
+        return [int((b - a) / s) + 2 if limit < 0 else min(int((b - a) / s) + 2, 2 * limit + 1)
+                for _, s, a, b, limit in self.cells()]
+
+    def calls_per_child(self) -> float:
+        return float(prod(self.cells_per_axis()))
+
     def distance(self, children: tuple[SDF, ...]) -> SDF:
         from itertools import product
         from math import floor
@@ -639,10 +647,10 @@ class Repeat(Unary):
             axis = "xyz"[k]
             first = f"floor(({p}.{axis} - {n(b)}) / {n(s)} + 0.5)"
             last = f"floor(({p}.{axis} - {n(a)}) / {n(s)} + 0.5)"
+            most = int((b - a) / s) + 2
             if limit >= 0:
                 first = f"clamp({first}, {n(-limit)}, {n(limit)})"
                 last = f"clamp({last}, {n(-limit)}, {n(limit)})"
-            most = int((b - a) / s) + 2
             lines += [f"{indent}real op_first_{axis} = {first};\n", f"{indent}real op_last_{axis} = {last};\n",
                       f"{indent}for (int op_j_{axis} = 0; op_j_{axis} < {most}; ++op_j_{axis}) {{\n",
                       f"{indent}    real op_k_{axis} = op_first_{axis} + real(op_j_{axis});\n",
@@ -713,6 +721,9 @@ class Repeat(Unary):
 
         return list(product(*[[j * s for j in range(-top, top + 1)] if s > 0.0 else [0.0]
                               for top, s in zip(tops, self.period, strict=True)]))
+
+    def check_mesh(self, ctx) -> None:
+        self.copies(ctx)
 
     def mesh(self, ctx, children: list):
         solid, m3d = children[0], ctx.m3d

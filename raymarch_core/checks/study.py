@@ -36,7 +36,7 @@ from ..engines.registry import render as render_engine
 from ..image import frame_array
 from ..render import view_of
 from ..scene import RENDER_KEYS, Scene
-from ..schema import KeyPathError
+from ..schema import KeyPathError, printable
 from .analytic import NoGroundTruth, ground_truth
 
 DEFAULT_KNOBS: dict[str, list] = {
@@ -168,9 +168,16 @@ def evaluations(scene: Scene) -> float:
 
 def sweep(scene: Scene, knobs: dict[str, list], engines: list[str], repeats: int = 3,
           workers: int | None = None, size: tuple[int, int] | None = None) -> Iterator[dict]:
-    """Yield one row per (knob, value, engine), as it is measured."""
+    """One row per (knob, value, engine), yielded as it is measured; a sweep past the work
+    budget is refused here, before the first render (and before the caller opens its CSV)."""
     if size:
         scene = scene.with_render(width=size[0], height=size[1])
+    check_budget(scene, knobs, engines, repeats)
+    return _rows(scene, knobs, engines, repeats, workers)
+
+
+def _rows(scene: Scene, knobs: dict[str, list], engines: list[str], repeats: int,
+          workers: int | None) -> Iterator[dict]:
     cache: dict[tuple[int, int], tuple[Truth, np.ndarray]] = {}
     name = Path(scene.source).stem
     for knob, values in knobs.items():
@@ -186,6 +193,34 @@ def sweep(scene: Scene, knobs: dict[str, list], engines: list[str], repeats: int
                 row.update(measure(setting, engine, truth, converged, repeats if engine != "reference" else 1,
                                    workers))
                 yield row
+
+
+def check_budget(scene: Scene, knobs: dict[str, list], engines: list[str], repeats: int) -> None:
+    """Refuse, before the first render, a sweep whose renders together pass the work budget:
+    per setting, its converged reference (once per size) and each engine's timed renders,
+    each with a normals render (made where the scene has an analytic answer) (budget.py)."""
+    from ..budget import EVALUATIONS, BudgetError, check_shader, render_work
+
+    total, sizes, heaviest = 0.0, set(), (0.0, "")
+    for knob, values in knobs.items():
+        for value in values:
+            setting = apply(scene, knob, value)
+            work = 0.0
+            key = (setting.render.width, setting.render.height)
+            if key not in sizes:
+                sizes.add(key)
+                work += render_work(setting.with_render(**CONVERGED))
+            for engine in engines:
+                if engine.startswith("gl"):
+                    check_shader(setting)
+                runs = repeats if engine != "reference" else 1
+                work += render_work(setting) * runs + render_work(setting.with_render(shading="normals"))
+            total += work
+            heaviest = max(heaviest, (work, f"{knob} = {value}"))
+    if total > EVALUATIONS.value:
+        raise BudgetError(f"{printable(scene.source)}: this study's renders may take up to {total:,.3g} node "
+                          f"evaluations (the heaviest setting, {heaviest[1]}, {heaviest[0]:,.3g}); expected "
+                          f"{EVALUATIONS.advice()}: fewer values, a smaller --size, or fewer --repeats")
 
 
 def write_csv(rows: Iterator[dict], path: Path, progress: Callable[[dict], None] | None = None) -> list[dict]:

@@ -5,12 +5,13 @@ from __future__ import annotations
 import argparse
 from collections import Counter
 
+from .. import budget, limits
 from ..schema import printable
 from .common import load, printable_lines
 
 
 def run_check(args: argparse.Namespace) -> int:
-    scene = load(args.scene)
+    scene = load(args.scene, shown=limits.NODES.value * 4)  # all of them
     print(printable_lines(summary(scene)))
     return 0
 
@@ -37,6 +38,9 @@ def summary(scene) -> str:
     counts = Counter(node.type_name for node in scene.nodes())
     lines.append(f"objects    {len(scene.objects)} top-level, {sum(counts.values())} nodes: "
                  + ", ".join(f"{n} x{c}" for n, c in counts.items()))
+    lines.append(f"work       up to {budget.render_work(scene):,.3g} node evaluations a render (the budget is "
+                 f"{budget.EVALUATIONS.value:,.3g}); the gl shader holds {budget.shader_size(scene):,} node copies "
+                 f"(the limit is {budget.SHADER.value:,})")
     return "\n".join(lines)
 
 

@@ -84,12 +84,21 @@ def parse_overrides(items: list[str], size: str | None) -> dict[str, Any]:
     return overrides
 
 
-def load(path: str, overrides: dict[str, Any] | None = None):
+WARNINGS_SHOWN = 8
+"""The most warnings a command prints before its work (a scene of a thousand nodes could fill
+the screen with them, and hide the line that matters)."""
+
+
+def load(path: str, overrides: dict[str, Any] | None = None, shown: int = WARNINGS_SHOWN):
+    """The scene, its warnings printed (the first ``shown``, and how many more)."""
     from ..scene import load_scene
 
     scene = load_scene(path, overrides)
-    for warning in scene.warnings:
+    for warning in scene.warnings[:shown]:
         print(f"raymarch: warning: {printable(path)}: {printable(warning)}", file=sys.stderr)
+    if len(scene.warnings) > shown:
+        print(f"raymarch: warning: {printable(path)}: {len(scene.warnings) - shown} more warnings "
+              "(raymarch check lists them all)", file=sys.stderr)
     return scene
 
 

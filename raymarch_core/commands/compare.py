@@ -15,11 +15,13 @@ def run_compare_mesh(args: argparse.Namespace, scene, folder: Path) -> int:
     import manifold3d
     import numpy as np
 
+    from ..budget import check_render
     from ..checks.compare import heatmap
     from ..checks.meshcheck import compare_mesh, mesh_depth
     from ..engines.mesh import build_scene
     from ..image import frame_array, read_image, srgb_encode, write_pixels
 
+    check_render(scene)  # the marcher's half, before the meshes are built
     start = time.perf_counter()
     solids = build_scene(scene, manifold3d)
     built = time.perf_counter() - start

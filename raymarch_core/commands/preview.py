@@ -12,11 +12,13 @@ from .common import load, parse_size
 def run_preview(args: argparse.Namespace) -> int:
     import os
 
+    from ..budget import check_render
     from ..engines.gl import GLUnavailableError
     from ..files import check_output_dir
 
     size = parse_size(args.size)
-    load(args.scene)  # a missing or broken scene: its message and exit code 2, before any window
+    scene = load(args.scene)  # a missing or broken scene: its message and exit code 2, before any window
+    check_render(scene.with_render(width=size[0], height=size[1]), "gl-single")  # each frame's work
     check_output_dir(args.out, (args.scene,))
     no_display = (f"raymarch preview opens a window, and there is no display here ({{}}). Run it on a desktop, "
                   f"or under a virtual one: xvfb-run raymarch preview {printable(args.scene)}; or render a still: "

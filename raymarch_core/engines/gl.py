@@ -134,6 +134,9 @@ def render_gl(scene: Scene, precision: str = "single", generator: type[Generator
     variant of the shader's assembly (the benchmarks' unspecialised baselines)."""
     import numpy as np
 
+    from ..budget import check_render
+
+    check_render(scene, "gl")  # before the compile: the shader's size, and the work
     ctx = context()
     width, height = scene.render.width, scene.render.height
     check_size(width, height, ctx)

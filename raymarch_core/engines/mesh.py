@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..compile import compile_distance
+from ..limits import MESH_GRID
 from ..nodes import Node
 from ..scene import Scene
 from ..transform import placed
@@ -48,6 +49,8 @@ class MeshContext:
     """Planes become slabs clipped to a cube of this half-size around the camera: all the
     marcher can reach (max_distance)."""
     plane_centre: tuple[float, float, float]
+    reach: float = 1.0
+    """The camera's distance from its target: what the relative tolerance is relative to."""
 
     def segments(self, radius: float, multiple: int = 1) -> int:
         """Segments for a circle of this radius within the tolerance (a multiple of ``multiple``)."""
@@ -63,8 +66,31 @@ class MeshContext:
         size = max(bounds[3] - bounds[0], bounds[4] - bounds[1], bounds[5] - bounds[2])
         return max(size / 96.0, 4.0 * self.tolerance)
 
+    def grid_points(self, bounds: tuple[float, ...]) -> float:
+        edge = self.grid_edge(bounds)
+        return math.prod(math.floor((bounds[k + 3] - bounds[k]) / edge) + 2 for k in range(3))
+
+    def check_level_set(self, node: Node, bounds: tuple[float, ...]) -> None:
+        """Refuse, before manifold3d starts, a grid past limits.MESH_GRID or a level set past the
+        work budget (grid points x the node's evaluations a call, budget.py)."""
+        from ..budget import EVALUATIONS, evaluations
+
+        points, most = self.grid_points(bounds), MESH_GRID.value
+        if points > most:
+            size = max(bounds[3] - bounds[0], bounds[4] - bounds[1], bounds[5] - bounds[2])
+            side = math.floor(most ** (1.0 / 3.0)) - 2
+            fits = (f"a --tolerance of at least {size / (4.0 * side) / self.reach:.3g} fits" if side > 0
+                    else "no tolerance fits")
+            raise MeshError(f"its level set needs a grid of {points:,.0f} points; a mesh takes {MESH_GRID.advice()}: "
+                            f"{fits}")
+        work = points * evaluations(node)
+        if work > EVALUATIONS.value:
+            raise MeshError(f"its level set may take {work:,.3g} node evaluations ({points:,.0f} grid points x "
+                            f"{evaluations(node):,.3g} a point); expected {EVALUATIONS.advice()}")
+
     def level_set(self, node: Node, bounds: tuple[float, ...]):
         """A mesh of an SDF's zero set (manifold's level_set counts positive as inside)."""
+        self.check_level_set(node, bounds)
         f = compile_distance(node)
         edge = self.grid_edge(bounds)
         return self.m3d.Manifold.level_set(lambda x, y, z: -f(x, y, z), list(bounds), edge, 0.0, self.tolerance)
@@ -73,7 +99,7 @@ class MeshContext:
 def context_for(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE) -> MeshContext:
     """``tolerance`` is relative (see the module text)."""
     reach = length(sub(scene.camera.target, scene.camera.position))
-    return MeshContext(m3d, tolerance * reach, scene.render.max_distance, scene.camera.position)
+    return MeshContext(m3d, tolerance * reach, scene.render.max_distance, scene.camera.position, reach)
 
 
 def build(node: Node, ctx: MeshContext, path: str = "node"):
@@ -98,9 +124,22 @@ def manifold_error(m3d) -> type[BaseException] | tuple[()]:
     return getattr(m3d, "ManifoldError", ())
 
 
+def check_tree(node: Node, ctx: MeshContext, path: str) -> None:
+    """Every node's ``check_mesh``, before anything is built: a repeat deep in the scene past
+    its copies is refused in a moment, not after the meshes below it took minutes."""
+    for k, child in enumerate(node.children):  # the deepest first: the one to fix
+        check_tree(child, ctx, f"{path}.children[{k}]")
+    try:
+        node.check_mesh(ctx)
+    except MeshError as err:
+        raise MeshError(f"{path}: {err}") from None
+
+
 def build_scene(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE) -> list:
     """One manifold per top-level object."""
     ctx = context_for(scene, m3d, tolerance)
+    for k, obj in enumerate(scene.objects):
+        check_tree(obj, ctx, f"{scene.source}: objects[{k}]")
     solids = []
     for k, obj in enumerate(scene.objects):
         solids.append(build(obj, ctx, f"{scene.source}: objects[{k}]"))

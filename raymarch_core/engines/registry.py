@@ -116,6 +116,10 @@ def available(names=None) -> list[str]:
 
 
 def render(scene: Scene, name: str = "reference", workers: int | None = None, progress=None) -> Frame:
-    """Render ``scene`` with the named engine: the one entry point of every command."""
+    """Render ``scene`` with the named engine: the one entry point of every command.  A scene
+    past the work budget (budget.py) is refused before any work."""
+    from ..budget import check_render
+
     chosen = engine(name)
+    check_render(scene, name)
     return chosen.draw(scene, workers, progress)
