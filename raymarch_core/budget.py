@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .limits import Limit
+from .limits import GLSL_INT, Limit
 from .nodes import Node
 from .schema import printable
 
@@ -48,6 +48,13 @@ class BudgetError(ValueError):
 def evaluations(node: Node) -> float:
     """Node evaluations of one SDF call of ``node`` (a float: nested repeats overflow ints' sense)."""
     return 1.0 + node.calls_per_child() * sum(evaluations(child) for child in node.children)
+
+
+def paths(node: Node, path: str):
+    """(key path, node) for a node and every node below it."""
+    yield path, node
+    for k, child in enumerate(node.children):
+        yield from paths(child, f"{path}.children[{k}]")
 
 
 def scene_evaluations(scene) -> float:
@@ -131,7 +138,15 @@ def check_render(scene, engine: str = "reference", renders: int = 1) -> None:
 
 
 def check_shader(scene) -> None:
-    """Refuse a gl shader the driver would take minutes to compile."""
+    """Refuse a gl shader the driver would take minutes to compile, or one whose loop bound
+    (a node's calls per child) a GLSL int cannot hold."""
+    for k, obj in enumerate(scene.objects):
+        for path, node in paths(obj, f"objects[{k}]"):
+            if node.calls_per_child() > GLSL_INT:
+                raise BudgetError(
+                    f"{printable(scene.source)}: {path}: one evaluation calls its child up to "
+                    f"{node.calls_per_child():,.3g} times, past the gl shader's 32-bit loop counter "
+                    f"({GLSL_INT:,}); give it a limit or a larger period, or --engine reference")
     size = shader_size(scene)
     if size > SHADER.value:
         nodes = size // max(call_sites(scene), 1)

@@ -71,10 +71,11 @@ class Unary(Node):
         return (f"{prelude}    vec2r s = {children[0]}({q});\n    real d = s.x;\n"
                 f"    return vec2r({self.glsl_after(lit)}, s.y);\n")
 
-    def level_set_mesh(self, ctx, children: list, pad: float, thinnest: tuple[str, float] | None = None):
+    def level_set_mesh(self, ctx, children: list, pad: float, thinnest: tuple | None = None):
         """A mesh of the zero set, in a box around the child's mesh padded by ``pad``.
-        ``thinnest`` (key, width): a wall of that width, which a grid coarser than it would
-        miss (an empty mesh, or manifold3d's crash), so it is refused first."""
+        ``thinnest`` (key, width[, what]): a wall (or a ``what``, the child) of that width, which
+        a grid coarser than it would miss (an empty mesh, or manifold3d's crash), so it is
+        refused first."""
         from .engines.mesh import MeshError
 
         box = children[0].bounding_box()
@@ -82,10 +83,14 @@ class Unary(Node):
         bounds = tuple(v - pad for v in box[:3]) + tuple(v + pad for v in box[3:])
         edge = ctx.grid_edge(bounds)
         if thinnest is not None and thinnest[1] < edge:
-            key, wall = thinnest
-            raise MeshError(f"its {key} makes a wall {wall:.3g} thick, thinner than the mesh's level-set grid "
-                            f"({edge:.3g} here: the object's size / 96), which would lose it "
-                            "(the marcher draws it as it is; the mesh needs a thicker wall)")
+            key, wall, *what = thinnest
+            if what:  # the child itself, small against what the key makes of it
+                problem = f"its {key} stretches a {what[0]} {wall:.3g} across"
+            else:
+                problem = f"its {key} makes a wall {wall:.3g} thick"
+            raise MeshError(f"{problem}, thinner than the mesh's level-set grid ({edge:.3g} here: the object's "
+                            "size / 96), which would lose it (the marcher draws it as it is; the mesh needs a "
+                            f"smaller {key} or a larger {what[0] if what else 'wall'})")
         plain = replace(self, scale=1.0, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0))
         return ctx.level_set(plain, bounds)
 
@@ -277,7 +282,9 @@ class Elongate(Unary):
                 tuple(v + e for v, e in zip(box[1], self.h, strict=True)))
 
     def mesh(self, ctx, children: list):
-        return self.level_set_mesh(ctx, children, max(self.h))
+        box = children[0].bounding_box()
+        across = min(box[3] - box[0], box[4] - box[1], box[5] - box[2])
+        return self.level_set_mesh(ctx, children, max(self.h), thinnest=("h", across, "child"))
 
 
 INVERSE_SWIZZLE = {"x": "zxy", "y": "yzx", "z": "xyz"}
@@ -643,11 +650,10 @@ class Repeat(Unary):
         lines = ["    real op_best = real(1e30);\n"] + (["    real op_m = 0.0;\n"] if sample else [])
         lines.append(f"    vec3r op_q = {p};\n")
         indent = "    "
-        for k, s, a, b, limit in self.cells():
+        for (k, s, a, b, limit), most in zip(self.cells(), self.cells_per_axis(), strict=True):
             axis = "xyz"[k]
             first = f"floor(({p}.{axis} - {n(b)}) / {n(s)} + 0.5)"
             last = f"floor(({p}.{axis} - {n(a)}) / {n(s)} + 0.5)"
-            most = int((b - a) / s) + 2
             if limit >= 0:
                 first = f"clamp({first}, {n(-limit)}, {n(limit)})"
                 last = f"clamp({last}, {n(-limit)}, {n(limit)})"

@@ -320,10 +320,24 @@ def _read_scene(data: dict[str, Any], source: str) -> Scene:
     names = {m.name for m in materials}
     objects = tuple(_read_node(v, f"objects[{k}]", names) for k, v in enumerate(_array(data, "objects")))
     for k, obj in enumerate(objects):
+        check_scale_chain(obj, f"objects[{k}]")
         warnings.extend(_advice(obj, f"objects[{k}]"))
     if not objects:
         warnings.append("the scene has no objects: every ray misses")
     return Scene(camera, render, lights, materials, objects, source, tuple(warnings))
+
+
+def check_scale_chain(node: Node, path: str, above: float = 1.0) -> None:
+    """Scales multiply down the tree: the product from the top to each node must stay within
+    the one number rule (limits.py), as each scale does, or the gl engine's float32 overflows
+    where the reference still draws."""
+    scale = above * node.scale
+    if node.scale != 1.0 and not limits.SMALLEST_DIVISOR <= scale <= limits.MAGNITUDE:
+        raise KeyPathError(f"{path}.scale", f"scales whose product from the top of the tree stays within "
+                                            f"{limits.SMALLEST_DIVISOR:g} .. {limits.MAGNITUDE:g}",
+                           node.scale, problem=f"the scales above and here multiply to {scale:.3g}")
+    for k, child in enumerate(node.children):
+        check_scale_chain(child, f"{path}.children[{k}]", scale)
 
 
 def _advice(node: Node, path: str) -> list[str]:

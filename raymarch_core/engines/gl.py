@@ -17,8 +17,10 @@ from functools import lru_cache
 from ..camera import sub_pixels
 from ..render import Frame, view_of
 from ..scene import Scene
+from ..schema import printable
 from ..vec import length, sub
 from .glsl import VERTEX_SHADER, Generator, generate
+from .glsl.tree import UnwritableNumber
 
 FP64 = "GL_ARB_gpu_shader_fp64"
 SYSTEM_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri"
@@ -140,7 +142,12 @@ def render_gl(scene: Scene, precision: str = "single", generator: type[Generator
     ctx = context()
     width, height = scene.render.width, scene.render.height
     check_size(width, height, ctx)
-    prog = program(generate(scene, precision, generator))
+    try:
+        source = generate(scene, precision, generator)
+    except UnwritableNumber as err:
+        raise GLLimitError(f"{printable(scene.source)}: a number derived from the scene is past the gl engine's range "
+                           f"({err}); use --engine reference") from None
+    prog = program(source)
     try:
         colour = ctx.texture((width, height), 4, dtype="f4")
         aux = ctx.texture((width, height), 4, dtype="f4")

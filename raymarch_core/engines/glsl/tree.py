@@ -15,6 +15,10 @@ from ...scene import Scene
 from ...transform import glsl_local
 
 
+class UnwritableNumber(ValueError):  # noqa: N818 - a number, not a failure of the writer
+    """A number the scene derives (a bound, an offset) that is infinite or NaN in the shader."""
+
+
 @dataclass(frozen=True)
 class Literals:
     """Numbers written into the source: float literals, or double ones (``lf``)."""
@@ -24,7 +28,7 @@ class Literals:
     def num(self, x: float) -> str:
         text = repr(float(x))
         if "inf" in text or "nan" in text:
-            raise ValueError(f"cannot write {x} into GLSL")
+            raise UnwritableNumber(f"cannot write {x} into GLSL")
         if "." not in text and "e" not in text:
             text += ".0"
         return text + ("lf" if self.double else "")
