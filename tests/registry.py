@@ -33,3 +33,37 @@ def registry_nodes() -> list[tuple[str, Node]]:
             for moved in (False, True):
                 found.append((f"{name}-{k}{'-moved' if moved else ''}", load_node(example_table(name, k, moved))))
     return found
+
+
+EXTREMES = (1e-18, 1e-6, 1e6, 1e18)
+"""The smallest and largest magnitudes the loader takes (limits.py), and two between."""
+
+
+def extreme_tables() -> list[tuple[str, dict]]:
+    """(id, node table) for every numeric key of every example of every node type, set to each
+    of EXTREMES: a scalar key whole, a vector key one component at a time and all at once (so a
+    ratio between its components is extreme too).  The loader may refuse some: the sweep checks
+    that it does so with the key path, and that what it accepts works in every face."""
+    found = []
+    for name, cls in NODE_TYPES.items():
+        for k, example in enumerate(cls.EXAMPLES):
+            for key, value in example.items():
+                if key in ("type", "children", "material") or isinstance(value, bool):
+                    continue
+                for v in EXTREMES:
+                    if isinstance(value, int | float):
+                        table = dict(copy.deepcopy(example), type=name)
+                        table[key] = v
+                        found.append((f"{name}-{k}.{key}={v:g}", table))
+                    elif isinstance(value, list) and value and all(
+                            isinstance(c, int | float) and not isinstance(c, bool) for c in value):
+                        for comp in [*range(len(value)), None]:
+                            table = dict(copy.deepcopy(example), type=name)
+                            table[key] = [v] * len(value) if comp is None else [*value[:comp], v, *value[comp + 1:]]
+                            found.append((f"{name}-{k}.{key}[{'*' if comp is None else comp}]={v:g}", table))
+    return found
+
+
+def extreme_scene(table: dict, size: tuple[int, int] = (4, 3)) -> dict:
+    return {"format": 1, "camera": dict(CAMERA), "render": {"width": size[0], "height": size[1]},
+            "objects": [table]}

@@ -1,5 +1,7 @@
-"""Every real scene, mutated as an attacker would: only the loader's own error is raised,
-and every scene the loader accepts renders at 4x3 in both engines without an exception.
+"""Every real scene (the lessons', the gallery's, lesson 6's, the stress suite's), mutated as an
+attacker would: only the loader's own error is raised, and every scene the loader accepts goes
+through check, renders at 4x3 in both engines, and (every 4th) meshes at a coarse tolerance,
+each finishing or refused in one clean line (a work budget, a gl limit, a mesh face).
 
 The suite runs a fixed-seed sample; the full run (20,000 cases, docs/RELIABILITY.md) is
 
@@ -121,7 +123,27 @@ def cases(chunk: int):
             yield path.name, ("text", mutate_text(texts[path], rng))
 
 
-def renders_small(scene: Scene, gl_ok: bool) -> None:
+MESH_EVERY = 4
+"""A capped mesh (tolerance 1e-2) of every 4th accepted case: the mesh face meets the fuzz too."""
+
+
+def clean_refusal(err: Exception, name: str) -> bool:
+    """A refusal of a work budget, a gl limit or a mesh face: one line naming the file."""
+    from raymarch_core.budget import BudgetError
+    from raymarch_core.engines.gl import GLLimitError
+    from raymarch_core.engines.mesh import MeshError
+
+    text = str(err)
+    return isinstance(err, BudgetError | GLLimitError | MeshError) and "\n" not in text and "\x1b" not in text \
+        and (text.startswith(name) or isinstance(err, GLLimitError))
+
+
+def handles(scene: Scene, gl_ok: bool, mesh: bool) -> None:
+    """check's summary, then 4x3 renders in both engines (max_steps and bounces capped), then
+    (with ``mesh``) the meshes: each finishes or is cleanly refused."""
+    from raymarch_core.commands.check import summary
+
+    assert summary(scene).startswith(scene.source)
     small = scene.with_render(width=4, height=3, max_steps=min(scene.render.max_steps, 48),
                               max_bounces=min(scene.render.max_bounces, 2))
     frame = render(small, workers=1)
@@ -131,6 +153,12 @@ def renders_small(scene: Scene, gl_ok: bool) -> None:
 
         gl.render_gl(small, "single")
         gl.forget_programs()
+    if mesh:
+        import manifold3d
+
+        from raymarch_core.engines.mesh import build_scene
+
+        build_scene(scene, manifold3d, 1e-2)
 
 
 @pytest.mark.parametrize("chunk", range(CHUNKS))
@@ -142,7 +170,7 @@ def test_mutated_real_scenes(chunk: int) -> None:
         gl_ok = True
     except Exception:  # pragma: no cover - the gl tests report a missing EGL themselves
         gl_ok = False
-    accepted = refused = 0
+    accepted = refused = later = 0
     for name, (kind, value) in cases(chunk):
         try:
             scene = scene_from_dict(value, name) if kind == "dict" else loads_scene(value, name)
@@ -153,12 +181,15 @@ def test_mutated_real_scenes(chunk: int) -> None:
             continue
         accepted += 1
         try:
-            renders_small(scene, gl_ok)
+            handles(scene, gl_ok, mesh=accepted % MESH_EVERY == 0)
         except Exception as err:
-            pytest.fail(f"{name} ({kind} mutation) was accepted but failed to render: "
-                        f"{type(err).__name__}: {err}")
+            if clean_refusal(err, name):
+                later += 1
+                continue
+            pytest.fail(f"{name} ({kind} mutation) was accepted but failed: {type(err).__name__}: {err}")
     assert accepted + refused == CASES // CHUNKS
     assert refused > 0 and accepted > 0  # the mutations reach both outcomes
+    assert later < accepted, "most accepted scenes finish"
 
 
 def test_the_limits_are_stated_and_raisable(monkeypatch) -> None:

@@ -316,3 +316,35 @@ def test_a_thin_onion_is_refused_with_its_key_path_and_leaves_nothing(fresh, tmp
     with pytest.raises(MeshError, match=r"objects\[0\]: its thickness makes a wall 2e-09 thick, thinner than"):
         build.import_scene(path, fresh, options=build.Options())
     assert (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.materials)) == before
+
+
+@pytest.mark.parametrize("booleans", ["MANIFOLD3D", "EXACT"])
+def test_nested_repeats_past_the_copies_are_refused_before_any_mesh_and_leave_nothing(fresh, tmp_path, booleans):
+    """The deepest repeat past limits.MESH_COPIES is named at once (mesh.check_tree), in both build
+    modes, before the meshes below it are built."""
+    import time
+
+    from raymarch_core.engines.mesh import MeshError
+
+    node = '{type = "sphere", center = [0.0, 0.0, 0.0], radius = 0.3}'
+    for _ in range(5):
+        node = f'{{type = "repeat", period = [1.0, 0.0, 1.0], limit = [2, 0, 2], children = [{node}]}}'
+    path = tmp_path / "nested.toml"
+    path.write_text(HEAD.replace("format = 1\n", f"format = 1\nobjects = [{node}]\n"))
+    before = (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.materials), len(bpy.data.collections))
+    started = time.monotonic()
+    with pytest.raises(MeshError, match=r"objects\[0\]\.children\[0\]\.children\[0\]: a repeat would "
+                                        r"need 15,625 copies"):
+        build.import_scene(path, fresh, options=build.Options(booleans=booleans))
+    assert time.monotonic() - started < 10
+    assert (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.materials),
+            len(bpy.data.collections)) == before
+
+
+def test_an_elongate_far_past_its_child_is_refused_with_its_key_path(fresh, tmp_path):
+    """h = 1e6 around a sphere 0.8 across: manifold3d's level set crashed the process (SIGSEGV)."""
+    from raymarch_core.engines.mesh import MeshError
+
+    path = write(tmp_path, '[[objects]]\ntype = "elongate"\nh = [1e6, 1e6, 1e6]\n' + sphere(0.0, 0.4))
+    with pytest.raises(MeshError, match=r"objects\[0\]: its h stretches a child 0.8 across"):
+        build.import_scene(path, fresh, options=build.Options())
