@@ -67,3 +67,17 @@ def test_extremes_through_render_compare_and_mesh_end_in_a_result_or_one_line(na
             assert "result       FAIL" in result.stdout and (tmp_path / "cmp" / "diff.png").exists(), result.stdout
         else:
             assert result.returncode == 0, f"{command}: {result.stderr}{result.stdout}"
+
+
+@pytest.mark.parametrize("scale", [1e18, 1e-18])
+def test_a_chain_of_scales_past_the_number_rule_is_refused_by_the_loader_for_compare(scale, tmp_path):
+    node = '{type = "sphere", center = [0.0, 0.0, 0.0], radius = 1.0}'
+    for _ in range(3):
+        node = f'{{type = "mirror", axes = ["x"], scale = {scale!r}, children = [{node}]}}'
+    scene = tmp_path / "chain.toml"
+    scene.write_text(f"format = 1\nobjects = [{node}]\n[camera]\nposition = [0.0, 0.0, 5.0]\n"
+                     "target = [0.0, 0.0, 0.0]\n[render]\nwidth = 8\nheight = 6\n")
+    result = cli("compare", str(scene), "-o", str(tmp_path / "cmp"), timeout=60)
+    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
+    assert "objects[0].children[0].scale: the scales above and here multiply to" in result.stderr
+    assert not (tmp_path / "cmp").exists()
