@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from . import cull
-from .nodes import CHILDREN, SDF, Bounds, Node, NoGroundTruth, register
+from .nodes import CHILDREN, SDF, Bounds, Helper, Node, NoGroundTruth, register
 from .schema import smooth_radius
 
 
@@ -72,6 +72,8 @@ real smin(real a, real b, real k, real quarter_over_k) {
     return m;
 }
 """
+SMIN = Helper("smin", GLSL_SMIN)
+
 """smooth_union in GLSL, exactly as Operator._smooth_pair computes it."""
 
 
@@ -169,8 +171,8 @@ class Operator(Node):
             return f"{sr}smin({sa}({a}), {sb}({b}), {lit.num(k)}, {lit.num(0.25 / k)})"
         return self.GLSL_SHARP.format(a=a, b=b)
 
-    def glsl_source(self) -> str:
-        return GLSL_SMIN if self.smooth > 0.0 else ""
+    def glsl_helpers(self) -> tuple[Helper, ...]:
+        return (SMIN,) if self.smooth > 0.0 else ()
 
     def glsl_body(self, p: str, children: list[str], lit) -> str:
         """Folded left as statements: one long nested expression compiles slowly."""
@@ -284,8 +286,8 @@ class Union(Operator):
     def cull_plan(self):
         return None if self.smooth > 0.0 else cull.plan(self.children)
 
-    def glsl_source(self) -> str:
-        return cull.GLSL_BOUND if self.cull_plan() is not None else super().glsl_source()
+    def glsl_helpers(self) -> tuple[Helper, ...]:
+        return (cull.BOUND,) if self.cull_plan() is not None else super().glsl_helpers()
 
     def glsl_body(self, p: str, children: list[str], lit) -> str:
         culling = self.cull_plan()

@@ -22,7 +22,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from .nodes import SDF, Bounds, Node
+from .nodes import SDF, Bounds, Helper, Node
 from .transform import placed_bounds
 
 Box = tuple[tuple[float, float, float], tuple[float, float, float]]
@@ -180,6 +180,8 @@ real bound_distance(vec3r p, vec3r c, vec3r b) {  // cull.box_distance: sdf.Box'
     return length(max(q, vec3r(0.0))) + min(inside, real(0.0));
 }
 """
+BOUND = Helper("bound_distance", GLSL_BOUND)
+
 
 
 def glsl(p: Plan, point: str, children: list[str], lit) -> str:

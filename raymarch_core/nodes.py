@@ -12,7 +12,8 @@ nothing outside the node classes asks which kind a node is:
 ``distance``   the Python face: ``f(x, y, z) -> float`` from its children's closures
 ``sample``     the same with the material: ``f(x, y, z) -> (distance, material)``
 ``glsl_body``  the GLSL face: statements ending in ``return``, from its children's
-               function names (``glsl_sample_body``: the same returning (d, material))
+               function names (``glsl_sample_body``: the same returning (d, material));
+               ``glsl_helpers``: the named helpers it calls, each written once
 ``spans``      the analytic face: the intervals of t where a ray is inside it, from its
                children's (or :class:`NoGroundTruth`: it has no exact intersection)
 ``mesh``       the mesh face: a manifold3d solid from its children's (``check_mesh``: what it
@@ -55,6 +56,35 @@ Bounds = tuple[Vec3, Vec3] | None
 """(lowest corner, highest corner) of a box that holds the surface, or None: unbounded."""
 
 NODE_TYPES: dict[str, type[Node]] = {}
+
+
+@dataclass(frozen=True)
+class Helper:
+    """A named piece of GLSL (helper functions), with the helpers it calls.  The name is what
+    makes it one: two nodes that need ``cylinder`` get it written once."""
+
+    name: str
+    source: str
+    needs: tuple[Helper, ...] = ()
+
+
+def helper_order(helpers) -> list[Helper]:
+    """Each helper once, every one after the helpers it needs, in the order first met.  One
+    name with two sources is a bug in a node type, and says so."""
+    done: dict[str, Helper] = {}
+
+    def visit(helper: Helper) -> None:
+        if helper.name in done:
+            if done[helper.name].source != helper.source:
+                raise AssertionError(f"two GLSL helpers are both named {helper.name!r}")
+            return
+        for need in helper.needs:
+            visit(need)
+        done[helper.name] = helper
+
+    for helper in helpers:
+        visit(helper)
+    return list(done.values())
 
 
 class NoGroundTruth(ValueError):  # noqa: N818 - reads better at the raise site
@@ -128,11 +158,16 @@ class Node:
 
     # --- the GLSL face (see glsl.py), written with the types real / vec3r / vec2r ---
     GLSL: ClassVar[str] = ""
-    """Helper functions this node type needs in the shader."""
+    """The helper functions of this node type (its ``helper``, named by the type)."""
 
-    def glsl_source(self) -> str:
-        """The helper source this node needs in the shader (once per scene)."""
-        return self.GLSL
+    @classmethod
+    def helper(cls) -> Helper:
+        return Helper(cls.type_name, cls.GLSL)
+
+    def glsl_helpers(self) -> tuple[Helper, ...]:
+        """The helpers this node calls in the shader: each written once per scene, after the
+        helpers it needs, however many nodes ask for it (engines/glsl/tree.py)."""
+        return (self.helper(),) if self.GLSL else ()
 
     def glsl(self, p: str, lit) -> str:
         """A leaf's distance as one GLSL expression of the point expression ``p``."""

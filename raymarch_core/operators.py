@@ -23,7 +23,7 @@ from dataclasses import dataclass, replace
 from math import cos, prod, radians, sin, sqrt
 from typing import ClassVar
 
-from .nodes import CHILDREN, SDF, Bounds, Node, register
+from .nodes import CHILDREN, SDF, Bounds, Helper, Node, register
 from .schema import KeyPathError, choice, number, positive, vec3
 from .shapes import SWIZZLE, Cylinder
 
@@ -389,8 +389,8 @@ class Turn(Unary):
 
         return turned
 
-    def glsl_source(self) -> str:
-        return Cylinder.GLSL + GLSL_SIN_COS
+    def glsl_helpers(self) -> tuple[Helper, ...]:
+        return (Cylinder.helper(), SIN_COS)  # the region's cylinder; sin and cos written out
 
     def glsl_region(self, p: str, lit) -> str:
         return self.region().glsl(p, lit)
@@ -440,6 +440,8 @@ void sin_cos(real x, out real s, out real c) {  // operators.Turn: GLSL has no s
 """
 """sin and cos, written out: the pieces of pi / 2 are float-exact, so the literals mean the same
 in float and double, and the double path matches the reference to double precision."""
+SIN_COS = Helper("sin_cos", GLSL_SIN_COS)
+
 
 
 def shear_stretch(a: float) -> float:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from math import asin, atan2, degrees, sqrt
 from typing import ClassVar
 
-from .nodes import SDF, Node, register
+from .nodes import SDF, Helper, Node, register
 from .schema import choice, direction, number, positive, positive_vec3, vec3
 from .vec import Vec3
 
@@ -266,8 +266,10 @@ real sd_torus_implicit(vec3r q, real r1, real r2) {
 """
     SWIZZLE: ClassVar = {"x": "yzx", "y": "zxy", "z": "xyz"}
 
-    def glsl_source(self) -> str:
-        return self.GLSL_EXACT if self.formula == "exact" else self.GLSL_IMPLICIT
+    def glsl_helpers(self) -> tuple[Helper, ...]:
+        if self.formula == "exact":
+            return (Helper("torus", self.GLSL_EXACT),)
+        return (Helper("torus_implicit", self.GLSL_IMPLICIT),)
 
     def glsl(self, p: str, lit) -> str:
         name = "sd_torus" if self.formula == "exact" else "sd_torus_implicit"

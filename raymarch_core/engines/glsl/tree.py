@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ...nodes import Node
+from ...nodes import Node, helper_order
 from ...scene import Scene
 from ...transform import glsl_local
 
@@ -53,13 +53,9 @@ class TreeWriter:
         """The helper functions of the node types (and smin) that the scene uses, once each."""
         from ...compile import scene_root
 
-        found: list[str] = []
         root = scene_root(self.scene)
-        for node in (root.walk() if root is not None else ()):  # the top-level union too
-            text = node.glsl_source()
-            if text and text not in found:
-                found.append(text)
-        return found
+        nodes = root.walk() if root is not None else ()  # the top-level union too
+        return [helper.source for helper in helper_order(h for node in nodes for h in node.glsl_helpers())]
 
     def node_function(self, node: Node) -> str:
         """Emit ``real n<k>(vec3r p)`` for a node (children first); return its name."""
