@@ -30,6 +30,7 @@ from typing import ClassVar
 from . import cull
 from .nodes import CHILDREN, SDF, Bounds, Helper, Node, NoGroundTruth, register
 from .schema import smooth_radius
+from .sdf import Box
 
 
 def union(a: float, b: float) -> float:
@@ -63,6 +64,12 @@ SHARP = {"union": union, "intersection": intersection, "difference": difference}
 
 FOLD_AS_LOOP = 8
 """Children past this many are folded by a loop (see Operator._fold_loop), not by nested calls."""
+
+def box_distance(box: cull.Box) -> SDF:
+    """The exact signed distance to a culling box: sdf.Box's (so the GLSL's bound_distance is the same)."""
+    centre, half = cull.centre_and_half(box)
+    return Box(center=centre, half_size=half).distance()
+
 
 GLSL_SMIN = """
 real smin(real a, real b, real k, real quarter_over_k) {
@@ -215,11 +222,11 @@ class Operator(Node):
     def mesh_pair(self, a, b):
         raise NotImplementedError
 
-    # --- the analytic face (see analytic.py) ----------------------------------------
+    # --- the analytic face (see spans.py) -------------------------------------------
     def spans(self, o, d, children: list, obj: int) -> list:
         if self.smooth > 0.0:
             raise NoGroundTruth(f"smooth {self.type_name} (smooth = {self.smooth:g}) has no exact intersection")
-        from .checks import analytic
+        from . import spans as analytic
 
         result = children[0]
         for part in children[1:]:
@@ -281,7 +288,7 @@ class Union(Operator):
             if self.smooth == 0.0 and len(children) in (3, 4):
                 return _union_of(*children)
             return super().distance(children)
-        return cull.compile_plan(culling, children, bound or cull.box_distance)
+        return cull.compile_plan(culling, children, bound or box_distance)
 
     def cull_plan(self):
         return None if self.smooth > 0.0 else cull.plan(self.children)

@@ -104,21 +104,13 @@ def centre_and_half(box: Box) -> tuple[tuple[float, ...], tuple[float, ...]]:
     return tuple(0.5 * (lo[a] + hi[a]) for a in range(3)), tuple(0.5 * (hi[a] - lo[a]) for a in range(3))
 
 
-def box_distance(box: Box) -> SDF:
-    """The exact signed distance to an axis-aligned box (sdf.Box's, so the GLSL's is the same)."""
-    from .sdf import Box as BoxNode
-
-    centre, half = centre_and_half(box)
-    return BoxNode(center=centre, half_size=half).distance()
-
-
 # --- the reference: closures ------------------------------------------------------------
 
 Step = Callable[[float, float, float, float], float]
 """step(x, y, z, d) -> the smaller of d and what it holds (skipped where its box is not nearer)."""
 
 
-def compile_plan(p: Plan, children: tuple[SDF, ...], bound: Callable[[Box], SDF] = box_distance) -> SDF:
+def compile_plan(p: Plan, children: tuple[SDF, ...], bound: Callable[[Box], SDF]) -> SDF:
     always = [children[k] for k in p.always]
     held = _step(p.boxed, children, bound)
 
@@ -174,7 +166,7 @@ def _step(part, children: tuple[SDF, ...], bound: Callable[[Box], SDF]) -> Step:
 # --- the shader: nested ifs ---------------------------------------------------------------
 
 GLSL_BOUND = """
-real bound_distance(vec3r p, vec3r c, vec3r b) {  // cull.box_distance: sdf.Box's formula
+real bound_distance(vec3r p, vec3r c, vec3r b) {  // csg.box_distance: sdf.Box's formula
     vec3r q = abs(p - c) - b;
     real inside = max(max(q.x, q.y), q.z);
     return length(max(q, vec3r(0.0))) + min(inside, real(0.0));

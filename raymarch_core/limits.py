@@ -81,3 +81,15 @@ def size_problem(width: int, height: int) -> str | None:
     if width * height > PIXELS.value:
         return f"expected an image of {PIXELS.advice()}"
     return None
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """WIDTHxHEIGHT within the size limits; ValueError saying what was expected."""
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ValueError("expected WIDTHxHEIGHT, e.g. 64x48") from None
+    problem = size_problem(width, height)
+    if problem:
+        raise ValueError(problem)
+    return width, height

@@ -87,6 +87,11 @@ def helper_order(helpers) -> list[Helper]:
     return list(done.values())
 
 
+class MeshError(RuntimeError):
+    """A node's mesh face could not build it (or refuses to): the message names the reason, and
+    the mesh build (engines/mesh.py) adds the node's key path."""
+
+
 class NoGroundTruth(ValueError):  # noqa: N818 - reads better at the raise site
     """A node with no exact ray intersection (smooth CSG, and node types without one)."""
 
@@ -185,7 +190,7 @@ class Node:
 
     # --- the other mirrors ------------------------------------------------------------
     def spans(self, o: Vec3, d: Vec3, children: list, obj: int) -> list:
-        """The intervals of t where o + t d is inside (see analytic.py), from the children's."""
+        """The intervals of t where o + t d is inside (see spans.py), from the children's."""
         raise NoGroundTruth(f"a {self.type_name} has no exact ray intersection")
 
     def mesh(self, ctx, children: list):

@@ -23,7 +23,7 @@ from dataclasses import dataclass, replace
 from math import cos, prod, radians, sin, sqrt
 from typing import ClassVar
 
-from .nodes import CHILDREN, SDF, Bounds, Helper, Node, register
+from .nodes import CHILDREN, SDF, Bounds, Helper, MeshError, Node, register
 from .schema import KeyPathError, choice, number, positive, vec3
 from .shapes import SWIZZLE, Cylinder
 
@@ -76,8 +76,6 @@ class Unary(Node):
         ``thinnest`` (key, width[, what]): a wall (or a ``what``, the child) of that width, which
         a grid coarser than it would miss (an empty mesh, or manifold3d's crash), so it is
         refused first."""
-        from .engines.mesh import MeshError
-
         box = children[0].bounding_box()
         pad += 8.0 * ctx.tolerance
         bounds = tuple(v - pad for v in box[:3]) + tuple(v + pad for v in box[3:])
@@ -700,8 +698,6 @@ class Repeat(Unary):
         count = (2 * tops[0] + 1) * (2 * tops[1] + 1) * (2 * tops[2] + 1)
         inner = copies_in(self.children[0], ctx)  # a repeat inside this one: its copies, copied again
         if count * inner > MESH_COPIES.value:
-            from .engines.mesh import MeshError
-
             if self.limit is not None:
                 what, fix = "its limit", "give it a smaller limit"
             else:
@@ -740,7 +736,7 @@ class Repeat(Unary):
 
     def spans(self, o, d, children, obj):
         """A limited repeat: the union of the copies' spans (the ray moved by each offset)."""
-        from .checks import analytic
+        from . import spans as analytic
 
         if self.limit is None:
             from .nodes import NoGroundTruth

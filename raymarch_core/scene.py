@@ -12,7 +12,7 @@ from dataclasses import MISSING, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from . import csg, limits, operators, sdf, shapes  # noqa: F401 - importing them registers the node types
+from . import limits, node_types  # noqa: F401 - importing node_types registers the node types
 from .camera import fallback_up, is_parallel
 from .nodes import CHILDREN, NODE_TYPES, Node, node_type_names
 from .schema import (

@@ -52,7 +52,7 @@ real sd_sphere(vec3r p, vec3r c, real r) {
     EXAMPLES: ClassVar = ({"center": [0.2, -0.1, 0.3], "radius": 0.8},)
 
     def spans(self, o, d, children, obj):
-        from .checks.analytic import sphere_spans
+        from .spans import sphere_spans
 
         return sphere_spans(self, o, d, obj)
 
@@ -116,7 +116,7 @@ real sd_box(vec3r p, vec3r c, vec3r b) {
     EXAMPLES: ClassVar = ({"center": [0.0, 0.1, 0.0], "half_size": [0.6, 0.4, 0.5], "rotate": [10.0, 20.0, 30.0]},)
 
     def spans(self, o, d, children, obj):
-        from .checks.analytic import box_spans
+        from .spans import box_spans
 
         return box_spans(self, o, d, obj)
 
@@ -166,7 +166,7 @@ real sd_plane(vec3r p, vec3r n, real d) {
     EXAMPLES: ClassVar = ({"normal": [0.0, 1.0, 0.2], "offset": 0.5},)
 
     def spans(self, o, d, children, obj):
-        from .checks.analytic import plane_spans
+        from .spans import plane_spans
 
         return plane_spans(self, o, d, obj)
 
@@ -282,7 +282,7 @@ real sd_torus_implicit(vec3r q, real r1, real r2) {
     )
 
     def spans(self, o, d, children, obj):
-        from .checks.analytic import torus_spans
+        from .spans import torus_spans
 
         return torus_spans(self, o, d, obj)
 

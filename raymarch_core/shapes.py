@@ -93,7 +93,7 @@ real sd_capsule(vec3r p, vec3r a, vec3r ba, real inv_ba2, real r) {
     EXAMPLES: ClassVar = ({"a": [-0.5, -0.3, 0.1], "b": [0.4, 0.5, -0.2], "radius": 0.35},)
 
     def spans(self, o, d, children, obj):
-        from .checks.analytic import capsule_spans
+        from .spans import capsule_spans
 
         return capsule_spans(self, o, d, obj)
 
@@ -167,7 +167,7 @@ real sd_cylinder(vec3r q, real r, real h) {  // q: (across, across, along the ax
                           {"center": [0.0, 0.1, 0.0], "radius": 0.4, "half_height": 0.9, "axis": "x"})
 
     def spans(self, o, d, children, obj):
-        from .checks.analytic import cylinder_spans
+        from .spans import cylinder_spans
 
         return cylinder_spans(self, o, d, obj)
 
@@ -248,7 +248,7 @@ real sd_cone(vec3r q, real r1, real r2, real hh) {  // q: (across, across, along
                            "axis": "x"})
 
     def spans(self, o, d, children, obj):
-        from .checks.analytic import cone_spans
+        from .spans import cone_spans
 
         return cone_spans(self, o, d, obj)
 
@@ -317,7 +317,7 @@ real sd_rounded_box(vec3r p, vec3r c, vec3r b, real r) {  // b: the half size le
     EXAMPLES: ClassVar = ({"center": [0.0, 0.05, 0.0], "half_size": [0.6, 0.4, 0.5], "radius": 0.15},)
 
     def spans(self, o, d, children, obj):
-        from .checks.analytic import rounded_box_spans
+        from .spans import rounded_box_spans
 
         return rounded_box_spans(self, o, d, obj)
 
@@ -383,7 +383,7 @@ real sd_ellipsoid(vec3r p, vec3r c, vec3r inverse_radii, real smallest) {
     EXAMPLES: ClassVar = ({"center": [0.0, 0.0, 0.1], "radii": [0.8, 0.45, 0.55]},)
 
     def spans(self, o, d, children, obj):
-        from .checks.analytic import ellipsoid_spans
+        from .spans import ellipsoid_spans
 
         return ellipsoid_spans(self, o, d, obj)
 
@@ -457,7 +457,7 @@ real sd_octahedron(vec3r p, vec3r c, real s) {
     EXAMPLES: ClassVar = ({"center": [0.05, 0.0, -0.05], "size": 0.85},)
 
     def spans(self, o, d, children, obj):
-        from .checks.analytic import octahedron_spans
+        from .spans import octahedron_spans
 
         return octahedron_spans(self, o, d, obj)
 

@@ -11,7 +11,7 @@ from test_registry import world_bounds
 
 from raymarch_core import cull
 from raymarch_core.compile import compile_distance, scene_root
-from raymarch_core.csg import Operator, Union
+from raymarch_core.csg import Operator, Union, box_distance
 from raymarch_core.paths import STRESS, lesson_scenes
 from raymarch_core.render import render
 from raymarch_core.scene import load_scene
@@ -39,7 +39,7 @@ def test_a_node_bounded_below_is_never_below_its_box(node):
     if not exact:
         return
     assert box == world_bounds(node)
-    f, g = compile_distance(node), cull.box_distance(box)
+    f, g = compile_distance(node), box_distance(box)
     for p in points(4, 3000, 3.0):
         assert f(*p) >= g(*p) - 1e-9, f"{node.type_name} at {p}: {f(*p)} below its box's {g(*p)}"
 

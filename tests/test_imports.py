@@ -10,7 +10,7 @@ from conftest import ROOT
 
 MARCHER = ["vec", "schema", "limits", "nodes", "sdf", "transform", "csg", "camera", "march", "light", "reflect",
            "scene", "compile", "render", "progress", "cli", "files", "paths", "engines/mesh", "engines/registry",
-           "checks/analytic", "commands/common", "__init__"]
+           "checks/analytic", "commands/common", "__init__", "spans", "node_types", "budget"]
 
 
 def module_level(tree: ast.Module):

@@ -135,12 +135,12 @@ def test_every_page_keeps_code_and_prose_apart_and_in_the_readmes_order():
 def test_a_parity_failure_is_reported_again_by_an_unchanged_rebuild(tmp_path, monkeypatch, capsys):
     """The render cache keeps each scene's verdict: a rebuild that renders nothing still says
     which scene was over the tolerance, and the command's exit status stays 1."""
-    from raymarch_core.course import diagrams, lessons
+    from raymarch_core.course import diagrams, mistakes
     from raymarch_core.course.workbook import build
 
     monkeypatch.setenv("RAYMARCH_OFFLINE", "1")
     monkeypatch.setattr(diagrams, "DIAGRAMS", {})  # the scenes' pictures are what this is about
-    monkeypatch.setattr(lessons, "what_goes_wrong", lambda where: None)
+    monkeypatch.setattr(mistakes, "what_goes_wrong", lambda where: None)
     bad = LESSONS[2].scenes[0]
 
     def first(path, folder):

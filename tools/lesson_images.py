@@ -31,7 +31,7 @@ def main() -> int:
             scene = load(str(path), parse_overrides([], args.size))
             failed |= not compare_with_gl(scene, str(path), lesson / "images" / path.stem)
     from raymarch_core.course.diagrams import draw
-    from raymarch_core.course.lessons import what_goes_wrong
+    from raymarch_core.course.mistakes import what_goes_wrong
 
     draw(LESSONS)
     for line in what_goes_wrong(LESSONS):

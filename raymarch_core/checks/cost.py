@@ -27,7 +27,8 @@ import numpy as np
 
 from .. import escape
 from ..compile import scene_root
-from ..cull import GLSL_BOUND, box_distance
+from ..csg import box_distance
+from ..cull import GLSL_BOUND
 from ..engines.glsl import Generator
 from ..nodes import SDF, Node
 from ..render import Parts, make_shader, view_of

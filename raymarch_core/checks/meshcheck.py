@@ -9,32 +9,13 @@ tessellation tolerance; the marcher by about epsilon.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..engines.raycast import mesh_depth  # noqa: F401 - compare_mesh's input, for the command and tests
 from ..image import frame_array
-from ..render import Frame, view_of
-from ..scene import Scene
-
-
-def mesh_depth(scene: Scene, solids: list) -> np.ndarray:
-    """t of each pixel's first mesh hit (+inf on a miss), rows from the top."""
-    view = view_of(scene)
-    far = scene.render.max_distance
-    out = np.full((view.height, view.width), math.inf)
-    for j in range(view.height):
-        for i in range(view.width):
-            o, d = view.ray(i, j)
-            end = (o[0] + far * d[0], o[1] + far * d[1], o[2] + far * d[2])
-            best = math.inf
-            for solid in solids:
-                hits = solid.ray_cast(o, end)
-                if hits:
-                    best = min(best, hits[0].distance * far)
-            out[j, i] = best
-    return out
+from ..render import Frame
 
 
 @dataclass
@@ -75,18 +56,3 @@ def compare_mesh(frame: Frame, depth: np.ndarray, max_steps: int) -> tuple[MeshC
         marched_only=int((hit & ~mesh_hit).sum()), mesh_only=int((mesh_hit & ~hit).sum()))
     diff = np.where(both, np.abs(np.where(both, depth, 0.0) - np.where(both, marched[..., 4], 0.0)), 0.0)
     return result, np.where(hit != mesh_hit, np.inf, diff)
-
-
-def mesh_frame(scene: Scene, solids: list):
-    """The meshes as a Frame (the registry's mesh engine): RGB and A the hit mask, Z the ray
-    cast's t, steps 0."""
-    from array import array
-
-    from ..render import Frame
-
-    depth = mesh_depth(scene, solids)
-    data = array("d")
-    for t in depth.flatten():
-        hit = 1.0 if math.isfinite(t) else 0.0
-        data.extend((hit, hit, hit, hit, float(t), 0.0))
-    return Frame(scene.render.width, scene.render.height, data)

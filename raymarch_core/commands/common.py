@@ -50,13 +50,9 @@ def parse_size(text: str, option: str = "--size") -> tuple[int, int]:
     from .. import limits
 
     try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise UsageError(f"{option} {printable(text)}: expected WIDTHxHEIGHT, e.g. 64x48") from None
-    problem = limits.size_problem(w, h)
-    if problem:
-        raise UsageError(f"{option} {printable(text)}: {problem}")
-    return w, h
+        return limits.parse_size(text)
+    except ValueError as err:
+        raise UsageError(f"{option} {printable(text)}: {err}") from None
 
 
 SET_KEY_MAX = 200

@@ -420,18 +420,24 @@ def main(path: str, argv: list[str] | None = None) -> None:
     (default 160x120), into ``out/`` beside it, each line saying whose functions drew it."""
     import sys
 
-    from ..commands.common import UsageError, parse_size
     from ..image import write_frame
+    from ..limits import parse_size
     from ..render import render
     from ..scene import load_scene
+    from ..schema import printable
     from .lessons import LESSONS, ExerciseError, load_exercise
 
     args = sys.argv[1:] if argv is None else argv
     here = Path(path).resolve()
+    size = args[0] if args else "160x120"
     try:
-        width, height = parse_size(args[0] if args else "160x120")
+        width, height = parse_size(size)
+    except ValueError as err:
+        print(f"{here.name}: error: the size {printable(size)}: {err}", file=sys.stderr)
+        raise SystemExit(2) from None
+    try:
         module = load_exercise(here)
-    except (ExerciseError, UsageError) as err:
+    except ExerciseError as err:
         print(f"{here.name}: error: {err}", file=sys.stderr)
         raise SystemExit(2) from None
     out = here.parent / "out"

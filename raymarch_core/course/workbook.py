@@ -458,7 +458,7 @@ def build(out: Path, size: str = "320x240", pictures: Callable[[Path, Path], boo
 
     from ..paths import lesson_scenes
     from .diagrams import DIAGRAMS
-    from .lessons import what_goes_wrong
+    from .mistakes import what_goes_wrong
 
     width, height = (int(v) for v in size.lower().split("x"))
     if out.exists():

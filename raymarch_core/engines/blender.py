@@ -46,10 +46,10 @@ def blender_frame(scene):
     import manifold3d
     import numpy as np
 
-    from ..checks.meshcheck import mesh_frame
     from ..engines.mesh import build_scene
     from ..image import read_image, srgb_decode
     from ..render import Frame
+    from .raycast import mesh_frame
 
     source = Path(scene.source)
     if not source.is_file():

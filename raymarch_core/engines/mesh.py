@@ -21,7 +21,7 @@ from typing import Any
 
 from ..compile import compile_distance
 from ..limits import MESH_GRID
-from ..nodes import Node
+from ..nodes import MeshError, Node
 from ..scene import Scene
 from ..transform import placed
 from ..vec import length, sub
@@ -33,10 +33,6 @@ FINEST_TOLERANCE = 1e-6
 manifold3d's level-set refinement works ever longer (minutes at 1e-100, without end near
 the smallest floats) for no mesh a marcher's epsilon could tell apart."""
 MAX_SEGMENTS = 1024
-
-
-class MeshError(RuntimeError):
-    """manifold3d could not build a node; the message names it."""
 
 
 @dataclass

@@ -70,8 +70,8 @@ def _mesh_missing() -> str | None:
 def _mesh(scene: Scene, workers: int | None = None, progress=None) -> Frame:
     import manifold3d
 
-    from ..checks.meshcheck import mesh_frame
     from .mesh import build_scene
+    from .raycast import mesh_frame
 
     return mesh_frame(scene, build_scene(scene, manifold3d))
 
