@@ -22,8 +22,8 @@ from reference_speed import machine, scenes_of  # noqa: E402
 from raymarch_core.checks.compare import compare_frames  # noqa: E402
 from raymarch_core.checks.stress import ENGINES  # noqa: E402
 from raymarch_core.checks.study import DEFAULT_KNOBS, markdown, plot, relaxation_summary, sweep, write_csv  # noqa: E402
-from raymarch_core.cli import parse_size  # noqa: E402
 from raymarch_core.engines import gl  # noqa: E402
+from raymarch_core.limits import parse_size  # noqa: E402
 from raymarch_core.render import render  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
 

@@ -18,7 +18,8 @@ sys.path.insert(0, str(ROOT))
 from reference_speed import machine  # noqa: E402
 
 from raymarch_core.checks.coverage import coverage_error, edge_pixels, true_coverage  # noqa: E402
-from raymarch_core.cli import lesson_scenes, parse_size  # noqa: E402
+from raymarch_core.limits import parse_size  # noqa: E402
+from raymarch_core.paths import lesson_scenes  # noqa: E402
 from raymarch_core.render import render  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
 

@@ -23,10 +23,10 @@ from reference_speed import add_lessons_option, lesson_numbers, machine  # noqa:
 
 from raymarch_core.checks.browser import Browser, read_canvas  # noqa: E402
 from raymarch_core.checks.compare import compare_frames  # noqa: E402
-from raymarch_core.cli import main as raymarch  # noqa: E402
-from raymarch_core.cli import parse_size  # noqa: E402
+from raymarch_core.commands.workbook import build_workbook  # noqa: E402
 from raymarch_core.course.lessons import LESSONS  # noqa: E402
 from raymarch_core.engines import gl  # noqa: E402
+from raymarch_core.limits import parse_size  # noqa: E402
 from raymarch_core.render import render  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
 
@@ -46,7 +46,7 @@ def main() -> None:
     args = parser.parse_args()
     width, height = parse_size(args.size)
     out = Path(tempfile.mkdtemp(prefix="workbook-"))
-    raymarch(["workbook", "-o", str(out), "--size", args.size])
+    build_workbook(out, args.size)
     lines = []
     with Browser() as browser:
         renderer = browser.evaluate("(() => { const g = document.createElement('canvas').getContext('webgl2'); "

@@ -20,10 +20,10 @@ from reference_speed import add_lessons_option, machine, scenes_of  # noqa: E402
 
 from raymarch_core import escape  # noqa: E402
 from raymarch_core.checks.cost import gl_costs, reference_costs, summary  # noqa: E402
-from raymarch_core.cli import parse_size  # noqa: E402
 from raymarch_core.compile import scene_root  # noqa: E402
 from raymarch_core.csg import Union  # noqa: E402
 from raymarch_core.engines.gl import forget_programs, time_gl  # noqa: E402
+from raymarch_core.limits import parse_size  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
 
 

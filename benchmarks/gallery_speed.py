@@ -18,9 +18,9 @@ sys.path.insert(0, str(ROOT))
 
 from reference_speed import best_time, machine, scenes_of  # noqa: E402
 
-from raymarch_core.cli import lesson_scenes, parse_size  # noqa: E402
 from raymarch_core.engines import gl  # noqa: E402
-from raymarch_core.paths import SCENES  # noqa: E402
+from raymarch_core.limits import parse_size  # noqa: E402
+from raymarch_core.paths import SCENES, lesson_scenes  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
 
 

@@ -15,8 +15,8 @@ sys.path.insert(0, str(ROOT))
 from reference_speed import machine  # noqa: E402
 
 from raymarch_core.checks.compare import compare_frames  # noqa: E402
-from raymarch_core.cli import parse_size  # noqa: E402
 from raymarch_core.engines import gl  # noqa: E402
+from raymarch_core.limits import parse_size  # noqa: E402
 from raymarch_core.render import render  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
 

@@ -19,7 +19,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from raymarch_core.cli import lesson_scenes, parse_size  # noqa: E402
+from raymarch_core.limits import parse_size  # noqa: E402
+from raymarch_core.paths import lesson_scenes  # noqa: E402
 from raymarch_core.render import render  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
 

@@ -18,8 +18,8 @@ import numpy as np  # noqa: E402
 from reference_speed import machine, scenes_of  # noqa: E402
 
 from raymarch_core.checks import cost  # noqa: E402
-from raymarch_core.cli import parse_size  # noqa: E402
 from raymarch_core.image import frame_array  # noqa: E402
+from raymarch_core.limits import parse_size  # noqa: E402
 from raymarch_core.render import Parts, render  # noqa: E402
 from raymarch_core.scene import load_scene  # noqa: E402
 

@@ -80,3 +80,21 @@ def test_the_three_known_edges_stay_cut():
                                ("raymarch_core.sdf", "raymarch_core.checks.analytic"),
                                ("raymarch_core.cull", "raymarch_core.sdf")):
         assert not graph.direct_import_exists(importer=importer, imported=imported), f"{importer} -> {imported}"
+
+
+def test_no_benchmark_or_tool_imports_the_cli():
+    """Scripts use the library's functions (limits.parse_size, paths.lesson_scenes,
+    commands.workbook.build_workbook); the CLI is for people (a benchmark may time the command
+    as a process)."""
+    import ast
+
+    for path in sorted([*(ROOT / "benchmarks").glob("*.py"), *(ROOT / "tools").glob("*.py")]):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+            elif isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            else:
+                continue
+            assert not any(n == "raymarch_core.cli" or n.startswith("raymarch_core.cli.") for n in names), \
+                f"{path.name} imports the CLI module"

@@ -10,10 +10,29 @@ from .common import FAILED, load, parse_overrides, parse_size
 from .compare import compare_with_gl
 
 
+def say(text: str) -> None:
+    print(text, flush=True)
+
+
+def build_workbook(out: Path, size: str, echo=say) -> tuple[list[Path], list[Path]]:
+    """The workbook in ``out``, each scene's pictures rendered by both engines at ``size``:
+    (the pages, the scenes over the parity tolerance).  The command's work, for a script too."""
+    from ..course.workbook import build
+
+    failed: list[Path] = []
+
+    def pictures(path: Path, folder: Path) -> bool:
+        scene = load(str(path), parse_overrides([], size))
+        passed = compare_with_gl(scene, str(path), folder, echo=lambda text: None)
+        echo(f"  {path.parent.name}/{path.stem}: {'rendered' if passed else 'OVER THE TOLERANCE'}")
+        return passed
+
+    return build(out, size, pictures, echo=echo, failed=failed), failed
+
+
 def run_workbook(args: argparse.Namespace) -> int:
     import importlib.util
 
-    from ..course.workbook import build
     from ..engines.gl import GLUnavailableError, context
     from ..files import check_output_dir
 
@@ -28,16 +47,8 @@ def run_workbook(args: argparse.Namespace) -> int:
     # the lessons and scenes are what the build reads: no output folder may be one of them
     out = check_output_dir(args.out, inputs=[LESSON_DIR, SCENES, *(lesson.path for lesson in LESSONS)])
     context()  # no EGL: one message, before any page
-    failed: list[Path] = []
-
-    def pictures(path: Path, folder: Path) -> bool:
-        scene = load(str(path), parse_overrides([], args.size))
-        passed = compare_with_gl(scene, str(path), folder, echo=lambda text: None)
-        print(f"  {path.parent.name}/{path.stem}: {'rendered' if passed else 'OVER THE TOLERANCE'}", flush=True)
-        return passed
-
     started = time.monotonic()
-    pages = build(out, args.size, pictures, echo=print, failed=failed)
+    pages, failed = build_workbook(out, args.size)
     print(f"workbook: {pages[0]} and {len(pages) - 1} lesson pages in {time.monotonic() - started:.1f} s")
     if getattr(args, "serve", False):
         serve(out, args.port)
