@@ -445,7 +445,7 @@ real sd_octahedron(vec3r p, vec3r c, real s) {
     if (3.0 * q.x < m) t = q.xyz;
     else if (3.0 * q.y < m) t = q.yzx;
     else if (3.0 * q.z < m) t = q.zxy;
-    else return m * 0.5773502691896258;  // 1 / sqrt(3)
+    else return m * (1.0 / sqrt(real(3.0)));  // shapes.Octahedron's third, as the reference computes it
     real k = clamp(0.5 * (t.z - t.y + s), real(0.0), s);
     return length(vec3r(t.x, t.y - s + k, t.z - k));
 }

@@ -3,6 +3,18 @@
 Written with the types ``real``, ``vec2r`` and ``vec3r`` (float or double, per the
 header); glsl/__init__.py picks the ones a scene needs and fills in its constants.
 The lesson READMEs show some of these beside their Python (tools/sync_excerpts.py).
+
+**The double-precision rules.**  The same text compiles as float and as double, and the
+double shader must match the float64 reference to double precision, so every piece of GLSL
+here and in the node types' faces keeps two rules (tests/test_glsl_rules.py checks them):
+
+- no ``sin``, ``cos`` (or other transcendental) call: GL_ARB_gpu_shader_fp64 has none for
+  double; write them out (operators.SIN_COS), or use sqrt, which it has;
+- no decimal literal that float and double would round differently from the reference's
+  value: a literal of more than 8 significant digits is a float-exact binary fraction
+  (the pieces of pi / 2 in SIN_COS), or is written as an expression (``sqrt(real(3.0))``).
+  The one exception, 2 / pi in SIN_COS, only picks the quadrant, where either rounding
+  gives the same sine and cosine.
 """
 
 HEADER_SINGLE = """#version 330 core
