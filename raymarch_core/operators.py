@@ -58,18 +58,19 @@ class Unary(Node):
         """(statements making the point the child is evaluated at, its name)."""
         return "", p
 
-    def glsl_after(self, lit) -> str:
-        """The result, as an expression of the child's distance ``d`` (and ``p``)."""
+    def glsl_after(self, p: str, lit) -> str:
+        """The result, as an expression of the child's distance ``d`` and of ``p``: the point
+        in this node's own frame, the name ``glsl_body`` was given (not the child's point)."""
         return "d"
 
     def glsl_body(self, p: str, children: list[str], lit) -> str:
         prelude, q = self.glsl_point(p, lit)
-        return f"{prelude}    real d = {children[0]}({q});\n    return {self.glsl_after(lit)};\n"
+        return f"{prelude}    real d = {children[0]}({q});\n    return {self.glsl_after(p, lit)};\n"
 
     def glsl_sample_body(self, p: str, children: list[str], material: str, lit) -> str:
         prelude, q = self.glsl_point(p, lit)
         return (f"{prelude}    vec2r s = {children[0]}({q});\n    real d = s.x;\n"
-                f"    return vec2r({self.glsl_after(lit)}, s.y);\n")
+                f"    return vec2r({self.glsl_after(p, lit)}, s.y);\n")
 
     def level_set_mesh(self, ctx, children: list, pad: float, thinnest: tuple | None = None):
         """A mesh of the zero set, in a box around the child's mesh padded by ``pad``.
@@ -147,7 +148,7 @@ class Round(Unary):
         f, r = children[0], self.radius
         return lambda x, y, z: f(x, y, z) - r
 
-    def glsl_after(self, lit) -> str:
+    def glsl_after(self, p: str, lit) -> str:
         return f"d - {lit.num(self.radius)}"
 
     def bounds(self, children: list[Bounds]) -> Bounds:
@@ -176,7 +177,7 @@ class Onion(Unary):
         f, t = children[0], self.thickness
         return lambda x, y, z: abs(f(x, y, z)) - t
 
-    def glsl_after(self, lit) -> str:
+    def glsl_after(self, p: str, lit) -> str:
         return f"abs(d) - {lit.num(self.thickness)}"
 
     def bounds(self, children: list[Bounds]) -> Bounds:
