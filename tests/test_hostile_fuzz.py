@@ -125,6 +125,10 @@ def cases(chunk: int):
 
 MESH_EVERY = 4
 """A capped mesh (tolerance 1e-2) of every 4th accepted case: the mesh face meets the fuzz too."""
+MESH_CAP = "50000000"
+"""The work budget the fuzz's meshes run under (RAYMARCH_MAX_EVALUATIONS, about 5 s of level
+set): a smooth union of 1,200 spheres would take an hour of pure-Python level set, and is
+refused in one line instead, which is one of the outcomes the fuzz allows."""
 
 
 def clean_refusal(err: Exception, name: str) -> bool:
@@ -158,7 +162,15 @@ def handles(scene: Scene, gl_ok: bool, mesh: bool) -> None:
 
         from raymarch_core.engines.mesh import build_scene
 
-        build_scene(scene, manifold3d, 1e-2)
+        before = os.environ.get("RAYMARCH_MAX_EVALUATIONS")
+        os.environ["RAYMARCH_MAX_EVALUATIONS"] = MESH_CAP
+        try:
+            build_scene(scene, manifold3d, 1e-2)
+        finally:
+            if before is None:
+                del os.environ["RAYMARCH_MAX_EVALUATIONS"]
+            else:
+                os.environ["RAYMARCH_MAX_EVALUATIONS"] = before
 
 
 @pytest.mark.parametrize("chunk", range(CHUNKS))
