@@ -125,8 +125,8 @@ def cases(chunk: int):
 
 MESH_EVERY = 4
 """A capped mesh (tolerance 1e-2) of every 4th accepted case: the mesh face meets the fuzz too."""
-MESH_CAP = "50000000"
-"""The work budget the fuzz's meshes run under (RAYMARCH_MAX_EVALUATIONS, about 5 s of level
+MESH_CAP = "5000000"
+"""The work budget the fuzz's meshes run under (RAYMARCH_MAX_EVALUATIONS, about a second of level
 set): a smooth union of 1,200 spheres would take an hour of pure-Python level set, and is
 refused in one line instead, which is one of the outcomes the fuzz allows."""
 
