@@ -37,8 +37,8 @@ EVALUATIONS = Limit("RAYMARCH_MAX_EVALUATIONS", 10**14, "node evaluations for on
 4096x4096: 2.3e12).  An estimate is a bound: most rays stop long before max_steps."""
 
 SHADER = Limit("RAYMARCH_MAX_SHADER", 10_000, "node copies in a gl shader (nodes x SDF call sites)")
-"""On llvmpipe, 8,000 copies (999 spheres, one light, no shadows) compile and draw in about
-20 s, 17,000 (the same with 8 soft-shadowed lights and mirrors) in nearly 4 minutes."""
+"""On llvmpipe, 8,000 copies (999 spheres, one light) compile and draw in 20 s to over a
+minute (the shading decides), 17,000 (the same with 8 soft-shadowed lights and mirrors) in nearly 4 minutes."""
 
 
 class BudgetError(ValueError):

@@ -75,3 +75,13 @@ def test_a_bad_samples_is_named(value, words):
         loads_scene('format = 1\n[camera]\nposition = [0, 0, 5]\ntarget = [0, 0, 0]\n[render]\n'
                     f'samples = {value}\n', "aa.toml")
     assert "aa.toml: render.samples:" in str(caught.value) and words in str(caught.value), str(caught.value)
+
+
+def test_an_empty_scene_anti_aliases_in_both_engines():
+    """The fuzz found it: with no objects the compiler drops u_jitter, which the passes set."""
+    scene = loads_scene('format = 1\n[camera]\nposition = [0.0, 0.6, 5.0]\ntarget = [0.0, 0.0, 0.0]\n'
+                        '[render]\nwidth = 8\nheight = 6\nsamples = 2\nbackground = [0.2, 0.3, 0.4]\n', "empty.toml")
+    reference, gl = render(scene, workers=1), render_gl(scene)
+    assert compare_frames(reference, gl, "single")[0].passed
+    assert np.allclose(np.asarray(gl.coverage), 0.0)
+    assert np.allclose(frame_array(gl)[..., :3], frame_array(reference)[..., :3], atol=1e-6)

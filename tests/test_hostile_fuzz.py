@@ -10,6 +10,7 @@ The suite runs a fixed-seed sample; the full run (20,000 cases, docs/RELIABILITY
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
 import os
@@ -129,6 +130,10 @@ MESH_CAP = "5000000"
 """The work budget the fuzz's meshes run under (RAYMARCH_MAX_EVALUATIONS, about a second of level
 set): a smooth union of 1,200 spheres would take an hour of pure-Python level set, and is
 refused in one line instead, which is one of the outcomes the fuzz allows."""
+GL_CAP = "2000"
+"""The shader limit the fuzz's gl renders run under (RAYMARCH_MAX_SHADER, a few seconds of
+llvmpipe compile): 999 spheres, 8,000 node copies, compile for one to three minutes, within
+the default limit; tests/test_hostile.py renders such a scene once, the fuzz refuses it."""
 
 
 def clean_refusal(err: Exception, name: str) -> bool:
@@ -142,9 +147,24 @@ def clean_refusal(err: Exception, name: str) -> bool:
         and (text.startswith(name) or isinstance(err, GLLimitError))
 
 
+@contextlib.contextmanager
+def capped(variable: str, value: str):
+    """A limit of limits.py or budget.py lowered for the block (read at each check)."""
+    before = os.environ.get(variable)
+    os.environ[variable] = value
+    try:
+        yield
+    finally:
+        if before is None:
+            del os.environ[variable]
+        else:
+            os.environ[variable] = before
+
+
 def handles(scene: Scene, gl_ok: bool, mesh: bool) -> None:
-    """check's summary, then 4x3 renders in both engines (max_steps and bounces capped), then
-    (with ``mesh``) the meshes: each finishes or is cleanly refused."""
+    """check's summary, then 4x3 renders in both engines (max_steps and bounces capped; the
+    gl shader under GL_CAP), then (with ``mesh``) the meshes under MESH_CAP: each finishes or
+    is cleanly refused."""
     from raymarch_core.commands.check import summary
 
     assert summary(scene).startswith(scene.source)
@@ -155,22 +175,16 @@ def handles(scene: Scene, gl_ok: bool, mesh: bool) -> None:
     if gl_ok:
         from raymarch_core.engines import gl
 
-        gl.render_gl(small, "single")
+        with capped("RAYMARCH_MAX_SHADER", GL_CAP):
+            gl.render_gl(small, "single")
         gl.forget_programs()
     if mesh:
         import manifold3d
 
         from raymarch_core.engines.mesh import build_scene
 
-        before = os.environ.get("RAYMARCH_MAX_EVALUATIONS")
-        os.environ["RAYMARCH_MAX_EVALUATIONS"] = MESH_CAP
-        try:
+        with capped("RAYMARCH_MAX_EVALUATIONS", MESH_CAP):
             build_scene(scene, manifold3d, 1e-2)
-        finally:
-            if before is None:
-                del os.environ["RAYMARCH_MAX_EVALUATIONS"]
-            else:
-                os.environ["RAYMARCH_MAX_EVALUATIONS"] = before
 
 
 @pytest.mark.parametrize("chunk", range(CHUNKS))

@@ -36,7 +36,7 @@ import moderngl
 import moderngl_window as mglw
 
 from ..camera import sub_pixels
-from ..engines.gl import program, set_uniforms
+from ..engines.gl import program, set_uniform, set_uniforms
 from ..engines.glsl import generate
 from ..scene import SHADINGS, SHADOWS, Scene, load_scene
 from ..schema import SceneError
@@ -252,11 +252,11 @@ class Preview(mglw.WindowConfig):
         offsets = sub_pixels(samples)
         try:
             for offset in offsets:
-                prog["u_jitter"].value = offset
+                set_uniform(prog, "u_jitter", offset)
                 self.scene_quad.render(vertices=3)
         finally:
             self.ctx.disable(moderngl.BLEND)
-            prog["u_jitter"].value = (0.0, 0.0)
+            set_uniform(prog, "u_jitter", (0.0, 0.0))
         return 1.0 / len(offsets)
 
     def status(self) -> str:

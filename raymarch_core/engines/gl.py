@@ -123,12 +123,18 @@ def uniform_values(scene: Scene, width: int, height: int) -> dict:
     }
 
 
+def set_uniform(prog, name: str, value) -> None:
+    """Set one uniform, if the shader kept it: the compiler drops those it does not use (a
+    scene with no objects reads no jitter)."""
+    if name in prog:
+        prog[name].value = value
+
+
 def set_uniforms(prog, scene: Scene, width: int, height: int, extra: dict | None = None) -> None:
     values = uniform_values(scene, width, height)
     values.update(extra or {})
     for name, value in values.items():
-        if name in prog:  # the compiler drops uniforms the shader does not use
-            prog[name].value = value
+        set_uniform(prog, name, value)
 
 
 def render_gl(scene: Scene, precision: str = "single", generator: type[Generator] = Generator) -> Frame:
@@ -190,7 +196,7 @@ def antialias(prog, vao, colour, pixels, n: int) -> array:
         if du == 0.0 and dv == 0.0:
             rgba = pixels[..., :4]  # the centre pass
         else:
-            prog["u_jitter"].value = (du, dv)
+            set_uniform(prog, "u_jitter", (du, dv))
             vao.render(vertices=3)
             rgba = np.frombuffer(colour.read(), dtype=np.float32).reshape(height, width, 4)[::-1]
         total += rgba[..., :3]
