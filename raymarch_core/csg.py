@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from . import cull
-from .nodes import CHILDREN, SDF, Bounds, Helper, Node, NoGroundTruth, register
+from .nodes import CHILDREN, SDF, Bounds, Helper, Node, NoGroundTruth, register, slack_of
 from .schema import smooth_radius
 from .sdf import Box
 
@@ -199,15 +199,18 @@ class Operator(Node):
 
     # --- the mesh face (see mesh.py): manifold3d booleans, or a level set when smooth
     def mesh(self, ctx, children):
-        if self.smooth > 0.0:
-            lo, hi = [], []
-            for solid in children:
-                box = solid.bounding_box()
-                lo.append(box[:3])
-                hi.append(box[3:])
-            pad = self.smooth + 8.0 * ctx.tolerance
-            bounds = tuple(min(b[k] for b in lo) - pad for k in range(3)) + tuple(
-                max(b[k] for b in hi) + pad for k in range(3))
+        if self.smooth > 0.0:  # a level set in the bounds box (or, with a plane below, the meshes')
+            box = cull.own_box(self)
+            if box is None:
+                lo, hi = [], []
+                for solid in children:
+                    mesh_box = solid.bounding_box()
+                    lo.append(mesh_box[:3])
+                    hi.append(mesh_box[3:])
+                box = (tuple(min(b[k] for b in lo) - self.smooth for k in range(3)),
+                       tuple(max(b[k] for b in hi) + self.smooth for k in range(3)))
+            pad = 8.0 * ctx.tolerance
+            bounds = tuple(v - pad for v in box[0]) + tuple(v + pad for v in box[1])
             return ctx.level_set(self.without_transform(), bounds)
         result = children[0]
         for solid in children[1:]:
@@ -241,8 +244,15 @@ class Operator(Node):
         box = self.bounds_of(children)
         if box is None or self.smooth == 0.0:
             return box
-        pad = 0.25 * self.smooth
+        growth = self.smooth_growth()
+        if growth is None:  # a child whose box its distance may dip far below: no box holds it
+            return None
+        pad = 0.25 * self.smooth * growth
         return (tuple(c - pad for c in box[0]), tuple(c + pad for c in box[1]))
+
+    def smooth_growth(self) -> float | None:
+        """What the k / 4 pad is multiplied by: 1 (smax only moves the surface inward)."""
+        return 1.0
 
     def bounds_of(self, children: list) -> Bounds:
         raise NotImplementedError
@@ -280,6 +290,14 @@ class Union(Operator):
 
     def bounded_below(self, children):
         return all(children)  # min of such, and smin lies within k/4 of min: the padded box holds
+
+    def slack(self, children):
+        return None if None in children else max(children)  # min(a, b) >= min(d_A / G_a, d_B / G_b)
+
+    def smooth_growth(self) -> float | None:
+        """The children's largest slack G: smin lies within k / 4 below min, so the solid lies
+        within k / 4 of the children's solids, which lie within G k / 4 of their boxes."""
+        return self.slack([slack_of(child) for child in self.children])
 
     # --- culling: a sharp union skips the children whose box is no nearer (cull.py)
     def distance(self, children: tuple[SDF, ...], bound=None) -> SDF:
@@ -366,6 +384,14 @@ class Intersection(Operator):
         return (tuple(max(b[0][k] for b in finite) for k in range(3)),
                 tuple(min(b[1][k] for b in finite) for k in range(3)))
 
+    def slack(self, children):
+        """sqrt(n) times the largest G of the n bounded children (a child without a box is
+        unbounded, and its slack unknown): per axis the distance to the boxes' intersection is
+        the largest of the distances to each, so it is at most sqrt(n) times the largest, and
+        max(a, b, ...) is at least each child's distance over its G."""
+        known = [g for g in children if g is not None]
+        return len(known) ** 0.5 * max(known) if known else None
+
     def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
         def intersection_pair(x: float, y: float, z: float) -> float:
             a = f(x, y, z)
@@ -403,6 +429,9 @@ class Difference(Operator):
 
     def bounded_below(self, children):
         return children[0]  # max(a, -b) >= a, and smax(a, -b) >= max(a, -b)
+
+    def slack(self, children):
+        return children[0]  # the same: max(a, -b) >= a
 
     def _sharp_pair(self, f: SDF, g: SDF) -> SDF:
         def difference_pair(x: float, y: float, z: float) -> float:

@@ -35,6 +35,11 @@ def placed_box(node: Node) -> tuple[Bounds, bool]:
     return box, box is not None and node.bounded_below([k[1] for k in kids])
 
 
+def own_box(node: Node) -> Bounds:
+    """The node's box in its own frame (its transform left out): where a level set samples it."""
+    return node.bounds([placed_box(child)[0] for child in node.children])
+
+
 def leaves(node: Node) -> int:
     return 1 if not node.children else sum(leaves(child) for child in node.children)
 

@@ -19,6 +19,9 @@ nothing outside the node classes asks which kind a node is:
 ``mesh``       the mesh face: a manifold3d solid from its children's (``check_mesh``: what it
                refuses, asked of every node before any is built)
 ``bounds``     a conservative box around its surface, from its children's (None: unbounded)
+``slack``      how far the distance may dip below the distance to that box (1: not at all,
+               as ``bounded_below`` says of exact nodes; an operator that grows the box by r
+               grows it by slack x r, and a level-set mesh samples that box)
 ``halfspace``  (n, offset) when its distance is exactly n . p + offset (escape.py), else None
 ``calls_per_child``  how many times one evaluation calls each child's SDF, at most (the work
                budget, budget.py): 1, but a repeat's cells
@@ -212,6 +215,14 @@ class Node:
         True of exact distances; False (the safe answer) where the value is only a bound."""
         return False
 
+    def slack(self, children: list[float | None]) -> float | None:
+        """G >= 1 such that outside the ``bounds`` box the distance is never below (the distance
+        to the box) / G, from the children's (None: no such G is known).  Then the solid
+        {SDF <= s} lies within G s of the box, which is what an operator that moves the surface
+        out by s (round, onion, smooth CSG) must grow the box by.  1 wherever ``bounded_below``
+        holds (an exact distance); a bound declares its own (an ellipsoid: its radii's ratio)."""
+        return 1.0 if self.bounded_below([g == 1.0 for g in children]) else None
+
     def halfspace(self) -> tuple[Vec3, float] | None:
         """(unit n, offset) when the distance is exactly n . p + offset, a half-space (a shadow
         ray receding from one can never meet it: escape.py); None for everything else."""
@@ -230,3 +241,10 @@ class Node:
         yield self
         for child in self.children:
             yield from child.walk()
+
+
+def slack_of(node: Node) -> float | None:
+    """The node's ``slack``, from its children's (a transform keeps it: a uniform scale scales
+    the distance and the box alike, and a turned box is held in a larger one)."""
+    return node.slack([slack_of(child) for child in node.children])
+

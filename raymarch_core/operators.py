@@ -23,7 +23,7 @@ from dataclasses import dataclass, replace
 from math import cos, prod, radians, sin, sqrt
 from typing import ClassVar
 
-from .nodes import CHILDREN, SDF, Bounds, Helper, MeshError, Node, register
+from .nodes import CHILDREN, SDF, Bounds, Helper, MeshError, Node, register, slack_of
 from .schema import KeyPathError, choice, number, positive, vec3
 from .shapes import SWIZZLE, Cylinder
 
@@ -73,13 +73,19 @@ class Unary(Node):
                 f"    return vec2r({self.glsl_after(p, lit)}, s.y);\n")
 
     def level_set_mesh(self, ctx, children: list, pad: float, thinnest: tuple | None = None):
-        """A mesh of the zero set, in a box around the child's mesh padded by ``pad``.
-        ``thinnest`` (key, width[, what]): a wall (or a ``what``, the child) of that width, which
-        a grid coarser than it would miss (an empty mesh, or manifold3d's crash), so it is
-        refused first."""
-        box = children[0].bounding_box()
-        pad += 8.0 * ctx.tolerance
-        bounds = tuple(v - pad for v in box[:3]) + tuple(v + pad for v in box[3:])
+        """A mesh of the zero set, sampled in the node's own ``bounds`` box (which holds the whole
+        solid, the slack of a bound included), or, where it has none (a plane below), in the
+        child's mesh box padded by ``pad``.  ``thinnest`` (key, width[, what]): a wall (or a
+        ``what``, the child) of that width, which a grid coarser than it would miss (an empty
+        mesh, or manifold3d's crash), so it is refused first."""
+        from .cull import own_box
+
+        box = own_box(self)
+        if box is None:
+            lo, hi = children[0].bounding_box()[:3], children[0].bounding_box()[3:]
+            box = tuple(v - pad for v in lo), tuple(v + pad for v in hi)
+        margin = 8.0 * ctx.tolerance
+        bounds = tuple(v - margin for v in box[0]) + tuple(v + margin for v in box[1])
         edge = ctx.grid_edge(bounds)
         if thinnest is not None and thinnest[1] < edge:
             key, wall, *what = thinnest
@@ -93,10 +99,18 @@ class Unary(Node):
         plain = replace(self, scale=1.0, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0))
         return ctx.level_set(plain, bounds)
 
-    def padded(self, box: Bounds, pad: float) -> Bounds:
-        if box is None:
+    def grown(self, box: Bounds, amount: float) -> Bounds:
+        """The child's ``box`` grown on every side by ``amount`` times the child's slack: it holds
+        the child's solid {d <= amount} (None where the child has no box or no known slack)."""
+        g = slack_of(self.children[0])
+        if box is None or g is None:
             return None
-        return (tuple(v - pad for v in box[0]), tuple(v + pad for v in box[1]))
+        return tuple(v - g * amount for v in box[0]), tuple(v + g * amount for v in box[1])
+
+    def slack(self, children: list[float | None]) -> float | None:
+        """The child's: each one-child operator keeps it (round and onion grow the box by their
+        amount times it; mirror, elongate and repeat move the box as they move the child)."""
+        return children[0]
 
 
 def axis_list(value, path: str) -> tuple[str, ...]:
@@ -152,7 +166,7 @@ class Round(Unary):
         return f"d - {lit.num(self.radius)}"
 
     def bounds(self, children: list[Bounds]) -> Bounds:
-        return self.padded(children[0], self.radius)
+        return self.grown(children[0], self.radius)
 
     def bounded_below(self, children: list[bool]) -> bool:
         return children[0]
@@ -181,7 +195,7 @@ class Onion(Unary):
         return f"abs(d) - {lit.num(self.thickness)}"
 
     def bounds(self, children: list[Bounds]) -> Bounds:
-        return self.padded(children[0], self.thickness)
+        return self.grown(children[0], self.thickness)
 
     def bounded_below(self, children: list[bool]) -> bool:
         return children[0]
@@ -413,6 +427,11 @@ class Turn(Unary):
 
     def bounds(self, children: list[Bounds]) -> Bounds:
         return self.region(children[0]).bounds()
+
+    def slack(self, children: list[float | None]) -> float:
+        """1, whatever the child: the value is never below the region cylinder's exact distance,
+        and the cylinder lies in the box."""
+        return 1.0
 
     def mesh(self, ctx, children: list):
         lo, hi = self.region().bounds()

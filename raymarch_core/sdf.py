@@ -295,6 +295,11 @@ real sd_torus_implicit(vec3r q, real r1, real r2) {
     def bounded_below(self, children=()):
         return self.formula == "exact"  # f / |grad f| may dip below its box's distance
 
+    def slack(self, children=()) -> float:
+        """2 for the implicit formula: outside, (s^2 - r2^2) / (2 s) = (s - r2) (s + r2) / (2 s)
+        is at least (s - r2) / 2, half the exact distance."""
+        return 1.0 if self.formula == "exact" else 2.0
+
     def mesh(self, ctx, children=()):
         """A circle of radius r2 at distance r1, revolved about the axis (the same surface
         for both formulas)."""

@@ -390,6 +390,11 @@ real sd_ellipsoid(vec3r p, vec3r c, vec3r inverse_radii, real smallest) {
     def bounds(self, children=()):
         return _box_around(self.center, self.radii)
 
+    def slack(self, children=()) -> float:
+        """max(radii) / min(radii): with k = |(p - centre) / radii|, the point centre + (p - centre) / k
+        is on the surface, at most max(radii) (k - 1) away, and the SDF is min(radii) (k - 1)."""
+        return max(self.radii) / min(self.radii)
+
     def mesh(self, ctx, children=()):
         """The unit sphere, stretched by the radii (its segments chosen for the largest)."""
         sphere = ctx.m3d.Manifold.sphere(1.0, ctx.segments(max(self.radii), multiple=4))

@@ -25,6 +25,17 @@ def load_node(table: dict) -> Node:
     return scene_from_dict(data, f"{table['type']}.toml").objects[0]
 
 
+SHAPES = [name for name, cls in NODE_TYPES.items() if cls.ARITY == (0, 0)]
+ONE_CHILD = [name for name, cls in NODE_TYPES.items() if cls.ARITY == (1, 1)]
+
+
+def over(operator: str, shape: str, k: int = 0) -> dict:
+    """The operator's first example with its child replaced by the shape's example ``k``."""
+    table = example_table(operator, 0, False)
+    table["children"] = [copy.deepcopy(example_table(shape, k, False))]
+    return table
+
+
 def registry_nodes() -> list[tuple[str, Node]]:
     """(id, node) for every example of every registered type, plain and moved."""
     found = []

@@ -15,7 +15,7 @@ import re
 import time
 
 import pytest
-from registry import CAMERA, example_table
+from registry import CAMERA, ONE_CHILD, SHAPES, example_table, over
 
 from raymarch_core.checks.compare import compare_frames
 from raymarch_core.engines.glsl import generate
@@ -26,8 +26,6 @@ from raymarch_core.scene import scene_from_dict
 
 DEFINITION = re.compile(r"^(?:real|vec2r|vec3r|vec2|vec3|float|double|dvec3|dvec2|int|bool|void|Hit)\s+(\w+)\s*\(",
                         re.MULTILINE)
-SHAPES = [name for name, cls in NODE_TYPES.items() if cls.ARITY == (0, 0)]
-ONE_CHILD = [name for name, cls in NODE_TYPES.items() if cls.ARITY == (1, 1)]
 COMPILE_SECONDS = 120
 """The time budget of the two big compiles on llvmpipe (each takes a few seconds alone)."""
 
@@ -57,13 +55,6 @@ def test_every_pair_of_node_types_defines_each_function_once(first, second):
     live = resolve(page_source(scene, Setting.of(scene)))  # the page's #if branches as compiled
     for source in (generate(scene, "single"), generate(scene, "double"), live):
         assert defined_twice(source) == [], f"{first} + {second}: defined twice: {defined_twice(source)}"
-
-
-def over(operator: str, shape: str) -> dict:
-    """The operator's first example with its child replaced by the shape's first example."""
-    table = example_table(operator, 0, False)
-    table["children"] = [copy.deepcopy(example_table(shape, 0, False))]
-    return table
 
 
 def loads(table: dict) -> bool:
