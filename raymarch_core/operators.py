@@ -23,11 +23,11 @@ from dataclasses import dataclass, replace
 from math import cos, prod, radians, sin, sqrt
 from typing import ClassVar
 
+from . import axes
 from .nodes import CHILDREN, SDF, Bounds, Helper, MeshError, Node, register, slack_of
-from .schema import KeyPathError, choice, number, positive, vec3
-from .shapes import SWIZZLE, Cylinder
+from .schema import KeyPathError, number, positive, vec3
+from .shapes import Cylinder
 
-AXIS = choice("x", "y", "z")
 EXAMPLE_CHILD = {"type": "box", "center": [0.0, 0.0, 0.0], "half_size": [0.5, 0.3, 0.4]}
 
 
@@ -300,8 +300,6 @@ class Elongate(Unary):
         return self.level_set_mesh(ctx, children, max(self.h), thinnest=("h", across, "child"))
 
 
-INVERSE_SWIZZLE = {"x": "zxy", "y": "yzx", "z": "xyz"}
-"""(across, across, along) back to (x, y, z): the inverse of shapes.SWIZZLE."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -322,7 +320,7 @@ class Turn(Unary):
     ``divide`` False (not a scene key) leaves out the division by L, for the tests and the
     stress case that show the overshoot it prevents."""
 
-    KEYS: ClassVar = {"children": CHILDREN, "axis": AXIS, "rate": turn_rate}
+    KEYS: ClassVar = {"children": CHILDREN, "axis": axes.AXIS, "rate": turn_rate}
     rate: float
     axis: str = "y"
     divide: bool = True
@@ -339,10 +337,8 @@ class Turn(Unary):
         (``box``, where the caller has it: computing it again at every level of a chain of
         turns took time 2^depth)."""
         from .cull import placed_box
-        from .sdf import splitter
-
         lo, hi = box if box is not None else placed_box(self.children[0])[0]
-        split = splitter(self.axis)
+        split = axes.split(self.axis)
         corners = [split(x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
         rho = max(sqrt(a * a + b * b) for a, b, _ in corners)
         return rho, min(c[2] for c in corners), max(c[2] for c in corners)
@@ -366,9 +362,7 @@ class Turn(Unary):
     def turned(self):
         """p -> the child's point: (across, across, along), its across pair turned by k times the
         ANGLE_OF coordinate, back to x, y, z."""
-        from .sdf import splitter
-
-        split, back, k, which = splitter(self.axis), _assemble(self.axis), radians(self.rate), self.ANGLE_OF
+        split, back, k, which = axes.split(self.axis), axes.assemble(self.axis), radians(self.rate), self.ANGLE_OF
 
         def turn(x: float, y: float, z: float) -> tuple[float, float, float]:
             w = split(x, y, z)
@@ -379,16 +373,14 @@ class Turn(Unary):
 
     def glsl_turn(self, p: str, lit) -> str:
         k, angle = lit.num(radians(self.rate)), f"op_w.{'xyz'[self.ANGLE_OF]}"
-        return (f"    vec3r op_w = {p}.{SWIZZLE[self.axis]};\n"
+        return (f"    vec3r op_w = {p}.{axes.swizzle(self.axis)};\n"
                 f"    real op_s, op_c;\n    sin_cos({k} * {angle}, op_s, op_c);\n"
                 f"    vec3r op_q = vec3r(op_c * op_w.x - op_s * op_w.y, op_s * op_w.x + op_c * op_w.y, op_w.z)"
-                f".{INVERSE_SWIZZLE[self.axis]};\n")
+                f".{axes.inverse_swizzle(self.axis)};\n")
 
     def distance(self, children: tuple[SDF, ...], stretch: Callable[[float], float] | None = None) -> SDF:
         """``stretch``: L(rho) in place of the node's own (lesson 6's check puts the learner's there)."""
-        from .sdf import splitter
-
-        f, turn, region, split = children[0], self.turned(), self.region().distance(), splitter(self.axis)
+        f, turn, region, split = children[0], self.turned(), self.region().distance(), axes.split(self.axis)
         rho_max, stretch, divide = self.reach()[0], stretch or self.stretch, self.divide
 
         def turned(x: float, y: float, z: float) -> float:
@@ -467,15 +459,6 @@ def shear_stretch(a: float) -> float:
     (|a| + sqrt(a^2 + 4)) / 2 (1 for a = 0; about |a| for large a).  Twist's L, a = k rho."""
     a = abs(a)
     return 0.5 * (a + sqrt(a * a + 4.0))
-
-
-def _assemble(axis: str):
-    """(across, across, along) -> (x, y, z), the inverse of sdf.splitter(axis)."""
-    if axis == "x":
-        return lambda a, b, h: (h, a, b)
-    if axis == "y":
-        return lambda a, b, h: (b, h, a)
-    return lambda a, b, h: (a, b, h)
 
 
 @register

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from math import asin, atan2, degrees, sqrt
 from typing import ClassVar
 
+from . import axes
 from .nodes import SDF, Helper, Node, register
 from .schema import choice, direction, number, positive, positive_vec3, vec3
 from .vec import Vec3
@@ -214,7 +215,7 @@ class Torus(Node):
         "center": vec3,
         "major_radius": positive,
         "minor_radius": positive,
-        "axis": choice("x", "y", "z"),
+        "axis": axes.AXIS,
         "formula": choice("exact", "implicit"),
     }
     center: Vec3
@@ -230,7 +231,7 @@ class Torus(Node):
         cx, cy, cz = self.center
         floor = self.GRADIENT_FLOOR
 
-        split = _splitters[self.axis]
+        split = axes.split(self.axis)
 
         if self.formula == "exact":
 
@@ -264,7 +265,6 @@ real sd_torus_implicit(vec3r q, real r1, real r2) {
     return f / max(grad, real(1e-12));
 }
 """
-    SWIZZLE: ClassVar = {"x": "yzx", "y": "zxy", "z": "xyz"}
 
     def glsl_helpers(self) -> tuple[Helper, ...]:
         if self.formula == "exact":
@@ -273,7 +273,7 @@ real sd_torus_implicit(vec3r q, real r1, real r2) {
 
     def glsl(self, p: str, lit) -> str:
         name = "sd_torus" if self.formula == "exact" else "sd_torus_implicit"
-        q = f"({p} - {lit.vec(self.center)}).{self.SWIZZLE[self.axis]}"
+        q = f"({p} - {lit.vec(self.center)}).{axes.swizzle(self.axis)}"
         return f"{name}({q}, {lit.num(self.major_radius)}, {lit.num(self.minor_radius)})"
 
     EXAMPLES: ClassVar = (
@@ -306,27 +306,4 @@ real sd_torus_implicit(vec3r q, real r1, real r2) {
         m3d = ctx.m3d
         tube = m3d.CrossSection.circle(self.minor_radius, ctx.segments(self.minor_radius))
         ring = tube.translate((self.major_radius, 0.0)).revolve(ctx.segments(self.major_radius + self.minor_radius))
-        turn = {"z": (0.0, 0.0, 0.0), "y": (-90.0, 0.0, 0.0), "x": (0.0, 90.0, 0.0)}[self.axis]
-        return ring.rotate(turn).translate(self.center)
-
-
-def _across_x(x: float, y: float, z: float) -> tuple[float, float, float]:
-    return y, z, x
-
-
-def _across_y(x: float, y: float, z: float) -> tuple[float, float, float]:
-    return z, x, y
-
-
-def _across_z(x: float, y: float, z: float) -> tuple[float, float, float]:
-    return x, y, z
-
-
-_splitters = {"x": _across_x, "y": _across_y, "z": _across_z}
-"""q -> (the two coordinates across the torus axis, the coordinate along it)."""
-
-
-def splitter(axis: str):
-    """q -> (the two coordinates across ``axis``, the coordinate along it): a round shape's
-    2D problem (the torus here; the cylinder and cone of shapes.py)."""
-    return _splitters[axis]
+        return ring.transform(axes.matrix(self.axis)).translate(self.center)

@@ -14,16 +14,12 @@ from dataclasses import dataclass
 from math import asin, atan2, cos, degrees, pi, sin, sqrt
 from typing import ClassVar
 
+from . import axes
 from .limits import SMALLEST_DIVISOR
 from .nodes import SDF, Node, register
-from .schema import KeyPathError, choice, non_negative, positive, positive_vec3, vec3
-from .sdf import splitter
+from .schema import KeyPathError, non_negative, positive, positive_vec3, vec3
 from .vec import Vec3
 
-AXIS = choice("x", "y", "z")
-SWIZZLE = {"x": "yzx", "y": "zxy", "z": "xyz"}
-"""GLSL: q = (p - c).SWIZZLE gives (across, across, along the axis), as the torus does."""
-TURN = {"z": (0.0, 0.0, 0.0), "y": (-90.0, 0.0, 0.0), "x": (0.0, 90.0, 0.0)}
 """manifold3d builds round solids about z: the rotation that takes z to the axis."""
 
 
@@ -131,7 +127,7 @@ class Cylinder(Node):
         SDF(p) = min(max(w.x, w.y), 0) + |max(w, 0)|.   Exact."""
 
     type_name: ClassVar[str] = "cylinder"
-    KEYS: ClassVar = {"center": vec3, "axis": AXIS, "radius": positive, "half_height": positive}
+    KEYS: ClassVar = {"center": vec3, "axis": axes.AXIS, "radius": positive, "half_height": positive}
     center: Vec3
     radius: float
     half_height: float
@@ -140,7 +136,7 @@ class Cylinder(Node):
     def distance(self, children: tuple[SDF, ...] = ()) -> SDF:
         cx, cy, cz = self.center
         r, h = self.radius, self.half_height
-        split = splitter(self.axis)
+        split = axes.split(self.axis)
 
         def cylinder(x: float, y: float, z: float) -> float:
             a, b, along = split(x - cx, y - cy, z - cz)
@@ -160,7 +156,7 @@ real sd_cylinder(vec3r q, real r, real h) {  // q: (across, across, along the ax
 """
 
     def glsl(self, p: str, lit) -> str:
-        q = f"({p} - {lit.vec(self.center)}).{SWIZZLE[self.axis]}"
+        q = f"({p} - {lit.vec(self.center)}).{axes.swizzle(self.axis)}"
         return f"sd_cylinder({q}, {lit.num(self.radius)}, {lit.num(self.half_height)})"
 
     EXAMPLES: ClassVar = ({"center": [0.1, 0.0, -0.1], "radius": 0.5, "half_height": 0.6},
@@ -180,7 +176,7 @@ real sd_cylinder(vec3r q, real r, real h) {  // q: (across, across, along the ax
     def mesh(self, ctx, children=()):
         solid = ctx.m3d.Manifold.cylinder(2.0 * self.half_height, self.radius, self.radius,
                                           ctx.segments(self.radius), True)
-        return solid.rotate(TURN[self.axis]).translate(self.center)
+        return solid.transform(axes.matrix(self.axis)).translate(self.center)
 
 
 @register
@@ -198,7 +194,7 @@ class Cone(Node):
     else 1.   Exact."""
 
     type_name: ClassVar[str] = "cone"
-    KEYS: ClassVar = {"center": vec3, "axis": AXIS, "height": positive, "radius": positive,
+    KEYS: ClassVar = {"center": vec3, "axis": axes.AXIS, "height": positive, "radius": positive,
                       "top_radius": non_negative}
     center: Vec3
     height: float
@@ -211,7 +207,7 @@ class Cone(Node):
         r1, r2, hh = self.radius, self.top_radius, 0.5 * self.height
         ex, ey = r2 - r1, self.height
         ee = ex * ex + ey * ey
-        split = splitter(self.axis)
+        split = axes.split(self.axis)
 
         def cone(x: float, y: float, z: float) -> float:
             a, b, along = split(x - cx, y - cy, z - cz)
@@ -239,7 +235,7 @@ real sd_cone(vec3r q, real r1, real r2, real hh) {  // q: (across, across, along
 """
 
     def glsl(self, p: str, lit) -> str:
-        q = f"({p} - {lit.vec(self.center)}).{SWIZZLE[self.axis]}"
+        q = f"({p} - {lit.vec(self.center)}).{axes.swizzle(self.axis)}"
         return (f"sd_cone({q}, {lit.num(self.radius)}, {lit.num(self.top_radius)}, "
                 f"{lit.num(0.5 * self.height)})")
 
@@ -264,7 +260,7 @@ real sd_cone(vec3r q, real r1, real r2, real hh) {  // q: (across, across, along
     def mesh(self, ctx, children=()):
         segments = ctx.segments(max(self.radius, self.top_radius))
         solid = ctx.m3d.Manifold.cylinder(self.height, self.radius, self.top_radius, segments, False)
-        return solid.rotate(TURN[self.axis]).translate(self.center)
+        return solid.transform(axes.matrix(self.axis)).translate(self.center)
 
 
 @register

@@ -27,6 +27,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from . import axes
 from .nodes import Node
 from .transform import local_ray, world_normal
 from .vec import Vec3, dot
@@ -145,11 +146,10 @@ def plane_spans(node: Node, o: Vec3, d: Vec3, obj: int) -> Spans:
     return [Span(t, n, INF, None, obj)]
 
 
-SWIZZLE = {"x": (1, 2, 0), "y": (2, 0, 1), "z": (0, 1, 2)}
 
 
 def torus_spans(node: Node, o: Vec3, d: Vec3, obj: int) -> Spans:
-    u, v, w = SWIZZLE[node.axis]
+    u, v, w = axes.ORDER[node.axis]
     c = node.center
     big, small = node.major_radius, node.minor_radius
     # the ray in coordinates (across, across, along the axis), centred on the torus
@@ -294,10 +294,6 @@ def union_all(parts: list[Spans]) -> Spans:
     return out
 
 
-def axis_vector(axis: str) -> Vec3:
-    return {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}[axis]
-
-
 def capsule_spans(node, o: Vec3, d: Vec3, obj: int) -> Spans:
     """The tube from a to b, and a ball at each end."""
     return union_all([capped_tube(node.a, node.b, node.radius, o, d, obj),
@@ -305,7 +301,7 @@ def capsule_spans(node, o: Vec3, d: Vec3, obj: int) -> Spans:
 
 
 def cylinder_spans(node, o: Vec3, d: Vec3, obj: int) -> Spans:
-    u, c, h = axis_vector(node.axis), node.center, node.half_height
+    u, c, h = axes.unit(node.axis), node.center, node.half_height
     a = tuple(c[k] - h * u[k] for k in range(3))
     b = tuple(c[k] + h * u[k] for k in range(3))
     return capped_tube(a, b, node.radius, o, d, obj)
@@ -314,7 +310,7 @@ def cylinder_spans(node, o: Vec3, d: Vec3, obj: int) -> Spans:
 def cone_spans(node, o: Vec3, d: Vec3, obj: int) -> Spans:
     """Between the base and top planes, |p_across| < R(s) with R(s) = r1 + k s along the axis,
     k = (r2 - r1) / height: a quadric in t.  Its other nappe, where R < 0, lies outside the slab."""
-    u, c = axis_vector(node.axis), node.center
+    u, c = axes.unit(node.axis), node.center
     r1, k = node.radius, (node.top_radius - node.radius) / node.height
     w0 = (o[0] - c[0], o[1] - c[1], o[2] - c[2])
     s0, s1 = dot(w0, u), dot(d, u)

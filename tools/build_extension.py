@@ -35,7 +35,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 ADDON = ROOT / "blender_addon"
 CORE = ROOT / "raymarch_core"
-VENDORED = ["__init__", "vec", "limits", "schema", "nodes", "spans", "sdf", "shapes", "operators", "transform",
+VENDORED = ["__init__", "vec", "limits", "schema", "axes", "nodes", "spans", "sdf", "shapes", "operators", "transform",
             "cull", "csg", "node_types", "camera", "scene", "compile", "budget", "engines/__init__", "engines/mesh"]
 """The modules the add-on needs; all standard library only (tests/test_imports.py checks)."""
 NOT_SHIPPED = {"headless.py", "README.md", "blender_manifest.toml"}

@@ -21,13 +21,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType
 
+from .. import axes
 from ..camera import make_view
 from ..compile import scene_root
 from ..march import HIT, MISS
 from ..nodes import SDF, Node
 from ..render import Parts
 from ..scene import Scene
-from ..sdf import _splitters
 from ..transform import rotation_matrix, transformed
 from .grading import point_sdf
 from .guard import number, vector
@@ -274,7 +274,7 @@ def _learner_node(node: Node, children: tuple[SDF, ...], mine) -> SDF:
         n, d = node.normal, node.offset
         return lambda x, y, z: _float(fn((x, y, z), n, d), name)
     if kind == "torus":  # the learner's torus is about z: turn the point so the node's axis is z
-        split, r1, r2 = _splitters[node.axis], node.major_radius, node.minor_radius
+        split, r1, r2 = axes.split(node.axis), node.major_radius, node.minor_radius
         c = split(*node.center)
         return lambda x, y, z: _float(fn(split(x, y, z), c, r1, r2), name)
     if kind == "capsule":
