@@ -291,6 +291,9 @@ class Union(Operator):
     def bounded_below(self, children):
         return all(children)  # min of such, and smin lies within k/4 of min: the padded box holds
 
+    def exact(self, children):
+        return self.smooth == 0.0 and all(children)  # outside every child, min of the distances
+
     def slack(self, children):
         return None if None in children else max(children)  # min(a, b) >= min(d_A / G_a, d_B / G_b)
 

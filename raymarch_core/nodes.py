@@ -27,6 +27,10 @@ nothing outside the node classes asks which kind a node is:
                budget, budget.py): 1, but a repeat's cells
 ``blender_boolean``  the Blender face: the Boolean modifier operation that builds it
                from its children's meshes, or None (built as one manifold3d mesh)
+``exact``      its maths, declared: whether, outside the solid, the value is the distance to
+``lipschitz``  the surface (else a bound, never more), its Lipschitz constant, and its volume
+``volume``     in closed form where one is known; the registry tests check each against the
+               node's own distance and mesh (tests/maths.py)
 ``EXAMPLES``   a few node tables for the tests that walk the registry
 =============  ======================================================================
 
@@ -212,8 +216,9 @@ class Node:
         """Whether the distance is never below the signed distance to the ``bounds`` box
         (``children``: the same of each child).  Then a union may skip the node wherever
         that box is no nearer than its best distance, and the result is exact (cull.py).
-        True of exact distances; False (the safe answer) where the value is only a bound."""
-        return False
+        True of exact distances (the default follows ``exact``: the distance to a solid is never
+        below the distance to a box that holds it); False where the value is only a bound."""
+        return self.exact(children)
 
     def slack(self, children: list[float | None]) -> float | None:
         """G >= 1 such that outside the ``bounds`` box the distance is never below (the distance
@@ -222,6 +227,22 @@ class Node:
         out by s (round, onion, smooth CSG) must grow the box by.  1 wherever ``bounded_below``
         holds (an exact distance); a bound declares its own (an ellipsoid: its radii's ratio)."""
         return 1.0 if self.bounded_below([g == 1.0 for g in children]) else None
+
+    # --- the maths it declares (checked by tests/maths.py over every example) --------------
+    def exact(self, children: list[bool]) -> bool:
+        """Whether, at every point outside the solid, the value is the distance to the nearest
+        surface point (True), or only a bound: never more than it (False, the safe answer)."""
+        return False
+
+    def lipschitz(self, children: list[float]) -> float:
+        """L with |SDF(p) - SDF(q)| <= L |p - q| everywhere, from the children's: 1 for a distance
+        or a bound that a march may step by (an operator that only takes min, max, or moves the
+        point rigidly keeps its children's largest)."""
+        return max(children, default=1.0)
+
+    def volume(self) -> float | None:
+        """The solid's volume in closed form, in the node's own frame; None where none is known."""
+        return None
 
     def halfspace(self) -> tuple[Vec3, float] | None:
         """(unit n, offset) when the distance is exactly n . p + offset, a half-space (a shadow

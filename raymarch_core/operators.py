@@ -168,7 +168,7 @@ class Round(Unary):
     def bounds(self, children: list[Bounds]) -> Bounds:
         return self.grown(children[0], self.radius)
 
-    def bounded_below(self, children: list[bool]) -> bool:
+    def exact(self, children: list[bool]) -> bool:
         return children[0]
 
     def mesh(self, ctx, children: list):
@@ -197,8 +197,8 @@ class Onion(Unary):
     def bounds(self, children: list[Bounds]) -> Bounds:
         return self.grown(children[0], self.thickness)
 
-    def bounded_below(self, children: list[bool]) -> bool:
-        return children[0]
+    def exact(self, children: list[bool]) -> bool:
+        return children[0]  # outside the shell: | |d| - t | is the distance to it
 
     def mesh(self, ctx, children: list):
         return self.level_set_mesh(ctx, children, self.thickness, thinnest=("thickness", 2.0 * self.thickness))
@@ -294,6 +294,12 @@ class Elongate(Unary):
         return (tuple(v - e for v, e in zip(box[0], self.h, strict=True)),
                 tuple(v + e for v, e in zip(box[1], self.h, strict=True)))
 
+    def exact(self, children: list[bool]) -> bool:
+        return children[0]
+
+    def bounded_below(self, children: list[bool]) -> bool:
+        return False  # inside, only a bound: culling has never been shown safe with it
+
     def mesh(self, ctx, children: list):
         box = children[0].bounding_box()
         across = min(box[3] - box[0], box[4] - box[1], box[5] - box[2])
@@ -347,7 +353,7 @@ class Turn(Unary):
         """L(rho): the largest stretch of the turn within radius rho of the axis."""
         raise NotImplementedError
 
-    def lipschitz(self) -> float:
+    def turn_stretch(self) -> float:
         """L(rho_max): the stretch within the child's cylinder."""
         return self.stretch(self.reach()[0])
 
@@ -420,6 +426,15 @@ class Turn(Unary):
     def bounds(self, children: list[Bounds]) -> Bounds:
         return self.region(children[0]).bounds()
 
+    KEEPS_VOLUME: ClassVar[bool] = False
+    """A twist turns each slice across its axis rigidly (its Jacobian's determinant is 1), so
+    it keeps the child's volume; a bend's angle grows across the plane it turns, and does not."""
+
+    def volume(self) -> float | None:
+        child = self.children[0]
+        v = child.volume() if self.KEEPS_VOLUME else None
+        return v * child.scale ** 3 if v is not None else None
+
     def slack(self, children: list[float | None]) -> float:
         """1, whatever the child: the value is never below the region cylinder's exact distance,
         and the cylinder lies in the box."""
@@ -472,6 +487,7 @@ class Twist(Turn):
     a = |k| rho.  SDF = d(q) / L (see Turn).   Bound."""
 
     type_name: ClassVar[str] = "twist"
+    KEEPS_VOLUME: ClassVar[bool] = True
     EXAMPLES: ClassVar = ({"rate": 60.0, "children": [EXAMPLE_CHILD]},
                           {"rate": -45.0, "axis": "x", "children": [
                               {"type": "box", "center": [0.0, 0.0, 0.0], "half_size": [0.6, 0.25, 0.25]}]})
@@ -689,6 +705,9 @@ class Repeat(Unary):
 
     def bounded_below(self, children: list[bool]) -> bool:
         return self.limit is not None and children[0]  # the min over copies, each above its box
+
+    def exact(self, children: list[bool]) -> bool:
+        return children[0]  # the min over every copy that may be nearest
 
     def copies(self, ctx) -> list[tuple[float, float, float]]:
         """The offsets of the copies a mesh holds: every cell of a limited repeat; for an infinite

@@ -12,7 +12,7 @@ it hundreds of times per pixel, and Python tuples would cost more than the maths
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import asin, atan2, degrees, sqrt
+from math import asin, atan2, degrees, inf, pi, sqrt
 from typing import ClassVar
 
 from . import axes
@@ -61,8 +61,11 @@ real sd_sphere(vec3r p, vec3r c, real r) {
         r = self.radius
         return (tuple(c - r for c in self.center), tuple(c + r for c in self.center))
 
-    def bounded_below(self, children=()):
-        return True  # exact: the distance to a solid inside a box is at least the box's
+    def exact(self, children=()):
+        return True
+
+    def volume(self) -> float:
+        return 4.0 / 3.0 * pi * self.radius ** 3
 
     def mesh(self, ctx, children=()):
         """A geodesic sphere whose segments keep it within the tolerance."""
@@ -125,8 +128,11 @@ real sd_box(vec3r p, vec3r c, vec3r b) {
         return (tuple(c - b for c, b in zip(self.center, self.half_size, strict=True)),
                 tuple(c + b for c, b in zip(self.center, self.half_size, strict=True)))
 
-    def bounded_below(self, children=()):
-        return True  # it is its own box
+    def exact(self, children=()):
+        return True
+
+    def volume(self) -> float:
+        return 8.0 * self.half_size[0] * self.half_size[1] * self.half_size[2]
 
     def mesh(self, ctx, children=()):
         size = tuple(2.0 * b for b in self.half_size)
@@ -170,6 +176,9 @@ real sd_plane(vec3r p, vec3r n, real d) {
         from .spans import plane_spans
 
         return plane_spans(self, o, d, obj)
+
+    def exact(self, children=()):
+        return True
 
     def halfspace(self):
         return self.normal, self.offset
@@ -292,8 +301,16 @@ real sd_torus_implicit(vec3r q, real r1, real r2) {
         return (tuple(c - h for c, h in zip(self.center, half, strict=True)),
                 tuple(c + h for c, h in zip(self.center, half, strict=True)))
 
-    def bounded_below(self, children=()):
-        return self.formula == "exact"  # f / |grad f| may dip below its box's distance
+    def exact(self, children=()):
+        return self.formula == "exact"  # f / |grad f| is a bound, and may dip below its box's distance
+
+    def lipschitz(self, children=()) -> float:
+        """1 for the exact formula; the implicit one has none: (s^2 - r2^2) / (2 s) falls without
+        limit near the core circle (s -> 0), though outside its slope (1 + r2^2 / s^2) / 2 is at most 1."""
+        return 1.0 if self.formula == "exact" else inf
+
+    def volume(self) -> float:
+        return 2.0 * pi * pi * self.major_radius * self.minor_radius ** 2
 
     def slack(self, children=()) -> float:
         """2 for the implicit formula: outside, (s^2 - r2^2) / (2 s) = (s - r2) (s + r2) / (2 s)

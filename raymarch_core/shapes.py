@@ -11,7 +11,7 @@ Written after Inigo Quilez's catalogue of distance functions
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import asin, atan2, cos, degrees, pi, sin, sqrt
+from math import asin, atan2, cos, degrees, dist, pi, sin, sqrt
 from typing import ClassVar
 
 from . import axes
@@ -98,8 +98,11 @@ real sd_capsule(vec3r p, vec3r a, vec3r ba, real inv_ba2, real r) {
         return (tuple(min(p, q) - r for p, q in zip(self.a, self.b, strict=True)),
                 tuple(max(p, q) + r for p, q in zip(self.a, self.b, strict=True)))
 
-    def bounded_below(self, children=()):
+    def exact(self, children=()):
         return True
+
+    def volume(self) -> float:
+        return pi * self.radius ** 2 * dist(self.a, self.b) + 4.0 / 3.0 * pi * self.radius ** 3
 
     def mesh(self, ctx, children=()):
         """Its outline, two quarter circles joined by the side, revolved about the segment (every
@@ -170,8 +173,11 @@ real sd_cylinder(vec3r q, real r, real h) {  // q: (across, across, along the ax
     def bounds(self, children=()):
         return _box_around(self.center, _along(self.axis, self.radius, self.half_height))
 
-    def bounded_below(self, children=()):
+    def exact(self, children=()):
         return True
+
+    def volume(self) -> float:
+        return 2.0 * pi * self.radius ** 2 * self.half_height
 
     def mesh(self, ctx, children=()):
         solid = ctx.m3d.Manifold.cylinder(2.0 * self.half_height, self.radius, self.radius,
@@ -254,8 +260,11 @@ real sd_cone(vec3r q, real r1, real r2, real hh) {  // q: (across, across, along
                                                                                          strict=True))
         return _box_around(middle, _along(self.axis, wide, 0.5 * self.height))
 
-    def bounded_below(self, children=()):
+    def exact(self, children=()):
         return True
+
+    def volume(self) -> float:
+        return pi * self.height / 3.0 * (self.radius ** 2 + self.radius * self.top_radius + self.top_radius ** 2)
 
     def mesh(self, ctx, children=()):
         segments = ctx.segments(max(self.radius, self.top_radius))
@@ -320,8 +329,11 @@ real sd_rounded_box(vec3r p, vec3r c, vec3r b, real r) {  // b: the half size le
     def bounds(self, children=()):
         return _box_around(self.center, self.half_size)
 
-    def bounded_below(self, children=()):
+    def exact(self, children=()):
         return True
+
+    def volume(self) -> float:
+        return steiner_box([2.0 * (h - self.radius) for h in self.half_size], self.radius)
 
     def mesh(self, ctx, children=()):
         """The convex hull of a ball of radius r at each corner of the shrunk box."""
@@ -385,6 +397,9 @@ real sd_ellipsoid(vec3r p, vec3r c, vec3r inverse_radii, real smallest) {
 
     def bounds(self, children=()):
         return _box_around(self.center, self.radii)
+
+    def volume(self) -> float:
+        return 4.0 / 3.0 * pi * self.radii[0] * self.radii[1] * self.radii[2]
 
     def slack(self, children=()) -> float:
         """max(radii) / min(radii): with k = |(p - centre) / radii|, the point centre + (p - centre) / k
@@ -465,8 +480,11 @@ real sd_octahedron(vec3r p, vec3r c, real s) {
     def bounds(self, children=()):
         return _box_around(self.center, (self.size,) * 3)
 
-    def bounded_below(self, children=()):
+    def exact(self, children=()):
         return True
+
+    def volume(self) -> float:
+        return 4.0 / 3.0 * self.size ** 3
 
     def mesh(self, ctx, children=()):
         """The convex hull of its six vertices."""
@@ -474,3 +492,10 @@ real sd_octahedron(vec3r p, vec3r c, real s) {
         tips = [tuple(c + (sign * s if k == axis else 0.0) for k, c in enumerate(self.center))
                 for axis in range(3) for sign in (-1.0, 1.0)]
         return ctx.m3d.Manifold.hull_points(tips)
+
+
+def steiner_box(sides, r: float) -> float:
+    """The volume of the points within r of a box of these sides (Steiner): the box, its faces
+    pushed out by r, a quarter tube along each edge, and a ball's eighth at each corner."""
+    a, b, c = sides
+    return a * b * c + 2.0 * r * (a * b + b * c + c * a) + pi * r * r * (a + b + c) + 4.0 / 3.0 * pi * r ** 3

@@ -147,7 +147,7 @@ def test_the_turns_bound_is_at_least_the_stretch_it_divides_by(table):
     for p in [p for p in points(6000, 8, 1.0) if inside(*p) < -1e-3]:
         q = tuple(v + 1e-4 * e for v, e in zip(p, normalize((1.0, 0.7, -0.4)), strict=True))
         worst = max(worst, abs(f(*p) - f(*q)) / 1e-4)
-    assert 1.05 < worst <= node.lipschitz() * (1 + 1e-3)
+    assert 1.05 < worst <= node.turn_stretch() * (1 + 1e-3)
 
 
 def scene_with(node_toml: str) -> str:
