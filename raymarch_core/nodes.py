@@ -32,6 +32,8 @@ nothing outside the node classes asks which kind a node is:
 ``volume``     in closed form where one is known; the registry tests check each against the
                node's own distance and mesh (tests/maths.py)
 ``EXAMPLES``   a few node tables for the tests that walk the registry
+``DOC``        its row in scenes/README.md's node tables: (keys, what, exact or bound), which
+               tools/sync_excerpts.py writes there, with the lists of node names in the docs
 =============  ======================================================================
 
 Every face works in the node's own frame; the transform every node may carry (scale,
@@ -252,6 +254,10 @@ class Node:
     def calls_per_child(self) -> float:
         """The most times one evaluation of this node calls each child (budget.py)."""
         return 1.0
+
+    DOC: ClassVar[tuple[str, ...]] = ()
+    """(keys, what it is, exact or bound): its row in scenes/README.md (tools/sync_excerpts.py
+    writes the tables from the registry); the seed's primitives and CSG have their own sections."""
 
     blender_boolean: ClassVar[str | None] = None
     """The Blender Boolean modifier operation ("UNION", ...) that combines the children's

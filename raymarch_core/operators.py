@@ -154,6 +154,9 @@ class Round(Unary):
     Exact outside where the child is exact (the distance to the offset surface); a bound inside."""
 
     type_name: ClassVar[str] = "round"
+    DOC: ClassVar = ('`radius` (> 0)',
+                     '`d - r`: the surface pushed out by r, edges rounded',
+                     'exact outside, for an exact child')
     KEYS: ClassVar = {"children": CHILDREN, "radius": positive}
     EXAMPLES: ClassVar = ({"radius": 0.12, "children": [EXAMPLE_CHILD]},)
     radius: float
@@ -182,6 +185,9 @@ class Onion(Unary):
     Exact outside the shell where the child is exact."""
 
     type_name: ClassVar[str] = "onion"
+    DOC: ClassVar = ('`thickness` (> 0)',
+                     '`|d| - t`: a hollow shell reaching t to either side',
+                     'exact outside the shell, for an exact child')
     KEYS: ClassVar = {"children": CHILDREN, "thickness": positive}
     EXAMPLES: ClassVar = ({"thickness": 0.05, "children": [
         {"type": "sphere", "center": [0.0, 0.0, 0.0], "radius": 0.7}]},)
@@ -215,6 +221,9 @@ class Mirror(Unary):
     otherwise (the cut-off half may be nearer than the kept one)."""
 
     type_name: ClassVar[str] = "mirror"
+    DOC: ClassVar = ('`axes` (a list of distinct `"x"`, `"y"`, `"z"`)',
+                     'the child at `(|x|, y, z)`: its positive half, reflected',
+                     'exact for an exact child on the positive side (or symmetric); a bound otherwise')
     KEYS: ClassVar = {"children": CHILDREN, "axes": axis_list}
     EXAMPLES: ClassVar = ({"axes": ["x"], "children": [
         {"type": "sphere", "center": [0.45, 0.1, 0.0], "radius": 0.35}]},
@@ -266,6 +275,9 @@ class Elongate(Unary):
     the cut's prism.  Exact outside where the child is exact; inside, a bound."""
 
     type_name: ClassVar[str] = "elongate"
+    DOC: ClassVar = ('`h` (three numbers >= 0, not all 0)',
+                     "the child at `p - clamp(p, -h, h)`: cut at the origin's planes, pulled apart by 2h",
+                     'exact outside, for an exact child')
     KEYS: ClassVar = {"children": CHILDREN, "h": stretch_vec3}
     EXAMPLES: ClassVar = ({"h": [0.3, 0.0, 0.15], "children": [
         {"type": "sphere", "center": [0.0, 0.0, 0.0], "radius": 0.4}]},)
@@ -487,6 +499,9 @@ class Twist(Turn):
     a = |k| rho.  SDF = d(q) / L (see Turn).   Bound."""
 
     type_name: ClassVar[str] = "twist"
+    DOC: ClassVar = ('`rate` (degrees per unit length, not 0), `axis` (default `"y"`)',
+                     'the coordinates across the axis turned by `rate * h`',
+                     'a bound: divided by its Lipschitz constant')
     KEEPS_VOLUME: ClassVar[bool] = True
     EXAMPLES: ClassVar = ({"rate": 60.0, "children": [EXAMPLE_CHILD]},
                           {"rate": -45.0, "axis": "x", "children": [
@@ -511,6 +526,9 @@ class Bend(Turn):
     Bound."""
 
     type_name: ClassVar[str] = "bend"
+    DOC: ClassVar = ('`rate` (not 0), `axis` (default `"y"`)',
+                     'the coordinates (u, v) across the axis turned by `rate * u`',
+                     'a bound: divided by its Lipschitz constant')
     ANGLE_OF: ClassVar[int] = 0
     EXAMPLES: ClassVar = ({"rate": 40.0, "axis": "z", "children": [
         {"type": "box", "center": [0.0, 0.0, 0.0], "half_size": [0.8, 0.15, 0.2]}]},)
@@ -579,6 +597,10 @@ class Repeat(Unary):
     every copy that could be nearest is evaluated."""
 
     type_name: ClassVar[str] = "repeat"
+    DOC: ClassVar = ('`period` (three numbers >= 0, not all 0; 0: that axis is not repeated), '
+                     '`limit` (optional: three integers >= 0, the cells -l .. l; absent: infinite)',
+                     'copies of the child at k * period',
+                     'exact where the child is: every copy that may be nearest is evaluated')
     KEYS: ClassVar = {"children": CHILDREN, "period": period_vec3, "limit": limit_vec3}
     EXAMPLES: ClassVar = ({"period": [0.8, 0.0, 0.9], "limit": [1, 0, 1], "children": [
         {"type": "sphere", "center": [0.0, 0.0, 0.0], "radius": 0.3}]},)

@@ -43,6 +43,9 @@ class Capsule(Node):
     (a = b is a sphere: h = 0.)"""
 
     type_name: ClassVar[str] = "capsule"
+    DOC: ClassVar = ("`a`, `b` (the segment's ends), `radius`",
+                     'distance to the segment a-b, minus r (a = b: a sphere)',
+                     '**exact**')
     KEYS: ClassVar = {"a": vec3, "b": vec3, "radius": positive}
     a: Vec3
     b: Vec3
@@ -130,6 +133,9 @@ class Cylinder(Node):
         SDF(p) = min(max(w.x, w.y), 0) + |max(w, 0)|.   Exact."""
 
     type_name: ClassVar[str] = "cylinder"
+    DOC: ClassVar = ('`center`, `axis`, `radius`, `half_height`',
+                     'capped: the 2D distance to a rectangle in (radius, height)',
+                     '**exact**')
     KEYS: ClassVar = {"center": vec3, "axis": axes.AXIS, "radius": positive, "half_height": positive}
     center: Vec3
     radius: float
@@ -200,6 +206,9 @@ class Cone(Node):
     else 1.   Exact."""
 
     type_name: ClassVar[str] = "cone"
+    DOC: ClassVar = ('`center` (of the base), `axis`, `height`, `radius` (base), `top_radius` (default 0, may be 0)',
+                     'capped cone or frustum: the 2D distance to a trapezoid',
+                     '**exact**')
     KEYS: ClassVar = {"center": vec3, "axis": axes.AXIS, "height": positive, "radius": positive,
                       "top_radius": non_negative}
     center: Vec3
@@ -283,6 +292,9 @@ class RoundedBox(Node):
     (r may not exceed the smallest half-size; r = that is a capsule-like pill or a ball.)"""
 
     type_name: ClassVar[str] = "rounded_box"
+    DOC: ClassVar = ('`center`, `half_size`, `radius` (at most the smallest half size)',
+                     'the box shrunk by r, minus r',
+                     '**exact**')
     KEYS: ClassVar = {"center": vec3, "half_size": positive_vec3, "radius": positive}
     center: Vec3
     half_size: Vec3
@@ -358,6 +370,7 @@ class Ellipsoid(Node):
     on a sphere; along the long axes it underestimates, and a march there takes more steps."""
 
     type_name: ClassVar[str] = "ellipsoid"
+    DOC: ClassVar = ('`center`, `radii`', '`min(radii) * (|(p - c) / radii| - 1)`', 'a **bound** (see below)')
     KEYS: ClassVar = {"center": vec3, "radii": positive_vec3}
     center: Vec3
     radii: Vec3
@@ -426,6 +439,7 @@ class Octahedron(Node):
     Exact."""
 
     type_name: ClassVar[str] = "octahedron"
+    DOC: ClassVar = ('`center`, `size` (centre to vertex)', '`|x| + |y| + |z| = size`', '**exact**')
     KEYS: ClassVar = {"center": vec3, "size": positive}
     center: Vec3
     size: float

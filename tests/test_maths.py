@@ -92,3 +92,15 @@ def test_a_wrong_closed_form_fails_the_volume_check():
     check_volume(right)
     with pytest.raises(AssertionError, match="closed form"):
         check_volume(HalfBox(center=right.center, half_size=right.half_size))
+
+
+def test_the_throwaway_nodes_declare_their_maths_as_the_guide_says():
+    """tests/throwaway.py follows ARCHITECTURE.md's "Adding a node type", step 2 included."""
+    import throwaway
+
+    with throwaway.registered():
+        for cls in throwaway.THROWAWAY:
+            node = load_node(dict(cls.EXAMPLES[0], type=cls.type_name))
+            check_lipschitz(node)
+            check_volume(node)
+            check_distance(node)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 from dataclasses import dataclass, replace
+from math import pi
 from typing import ClassVar
 
 from raymarch_core.nodes import CHILDREN, NODE_TYPES, Node, register, unregister
@@ -20,12 +21,24 @@ from raymarch_core.schema import positive, vec3
 class TestCapsuleY(Node):
     """A vertical capsule: |p - c - (0, clamp(y - c.y, -h, h), 0)| - r.  Exact."""
 
+    # 1. its keys, its examples and its row in the docs
     type_name: ClassVar[str] = "test_capsule_y"
     KEYS: ClassVar = {"center": vec3, "half_height": positive, "radius": positive}
     EXAMPLES: ClassVar = ({"center": [0.1, 0.0, -0.2], "half_height": 0.5, "radius": 0.4},)
+    DOC: ClassVar = ("`center`, `half_height`, `radius`", "every point within r of a vertical segment", "**exact**")
     center: tuple
     half_height: float
     radius: float
+
+    # 2. its maths: exact or a bound, its Lipschitz constant (the default, 1), its volume
+    def exact(self, children=()):
+        return True
+
+    def volume(self) -> float:
+        r = self.radius
+        return pi * r * r * 2.0 * self.half_height + 4.0 / 3.0 * pi * r ** 3
+
+    # 3. its faces: the distance, the GLSL, the bounds, the mesh
 
     def distance(self, children=()):
         cx, cy, cz = self.center
@@ -71,7 +84,11 @@ class TestRound(Node):
     ARITY: ClassVar = (1, 1)
     EXAMPLES: ClassVar = ({"radius": 0.15, "children": [
         {"type": "box", "center": [0.0, 0.0, 0.0], "half_size": [0.5, 0.3, 0.4]}]},)
+    DOC: ClassVar = ("`radius` (> 0)", "`d - r`", "exact outside, for an exact child")
     radius: float
+
+    def exact(self, children):
+        return children[0]
 
     def distance(self, children):
         f, r = children[0], self.radius

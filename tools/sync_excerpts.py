@@ -17,6 +17,12 @@ its mesh).  A constant that holds GLSL (a string) is shown as its text, in a ```
 A scene file and a node type (``scenes/lesson6/workshop.toml repeat``) name the GLSL the gl
 engine generates for that node of that scene.
 
+A node table, ``<!-- nodes: shapes -->`` ... ``<!-- /nodes -->``, is written from the DOC of
+every node type that raymarch_core/shapes.py registers, and a list of their names in prose as
+``<!-- node-names: shapes -->`` ... ``<!-- /node-names -->`` (``<!-- node-names: shapes
+-capsule -->`` leaves the capsule out).  The files: the lesson READMEs, README.md,
+scenes/README.md and docs/ARCHITECTURE.md.
+
 A lesson's list of exercises is written as ``<!-- exercises: N -->`` ...
 ``<!-- /exercises -->`` and made from the grader's own list (course/exercises/), so
 that the README names every function with its signature and named cases.
@@ -106,6 +112,39 @@ def exercise_list(lesson: int) -> str:
             f"| function | what it computes | its named cases, graded first |\n|---|---|---|\n{rows}\n\n")
 
 
+NODE_TABLE = re.compile(r"(<!-- nodes: (\w+) -->\n).*?(<!-- /nodes -->)", re.S)
+NODE_NAMES = re.compile(r"(<!-- node-names: (\w+)((?: -\w+)*) -->).*?(<!-- /node-names -->)", re.S)
+
+
+def node_types(module: str) -> list:
+    """The registered node types defined in raymarch_core/MODULE.py, in registration order."""
+    sys.path.insert(0, str(ROOT))
+    import raymarch_core.node_types  # noqa: F401 - registers them all
+    from raymarch_core.nodes import NODE_TYPES
+
+    found = [cls for cls in NODE_TYPES.values() if cls.__module__ == f"raymarch_core.{module}"]
+    if not found:
+        raise SystemExit(f"raymarch_core/{module}.py registers no node type")
+    return found
+
+
+def node_table(module: str) -> str:
+    """The module's node types as a table, one row each from its DOC."""
+    rows = []
+    for cls in node_types(module):
+        if len(cls.DOC) != 3:
+            raise SystemExit(f"{cls.__name__} ({cls.type_name}) has no DOC row (keys, what, exact or bound)")
+        cells = [c.replace("|", "\\|") for c in cls.DOC]
+        rows.append(f"| `{cls.type_name}` | {' | '.join(cells)} |")
+    return "| type | keys | what | exact or bound |\n|---|---|---|---|\n" + "\n".join(rows) + "\n"
+
+
+def node_names(module: str, left_out: str) -> str:
+    """The module's node type names in prose ("rounded box"), less those named with a minus."""
+    skip = {name.lstrip("-") for name in left_out.split()}
+    return ", ".join(cls.type_name.replace("_", " ") for cls in node_types(module) if cls.type_name not in skip)
+
+
 def sync(text: str) -> str:
     def replace(match: re.Match) -> str:
         language, body = excerpt(match.group(2), match.group(3))
@@ -114,13 +153,26 @@ def sync(text: str) -> str:
     def replace_list(match: re.Match) -> str:
         return f"{match.group(1)}{exercise_list(int(match.group(2)))}{match.group(3)}"
 
-    return EXERCISES.sub(replace_list, BLOCK.sub(replace, text))
+    def replace_table(match: re.Match) -> str:
+        return f"{match.group(1)}{node_table(match.group(2))}{match.group(3)}"
+
+    def replace_names(match: re.Match) -> str:
+        return f"{match.group(1)}{node_names(match.group(2), match.group(3))}{match.group(4)}"
+
+    text = EXERCISES.sub(replace_list, BLOCK.sub(replace, text))
+    return NODE_NAMES.sub(replace_names, NODE_TABLE.sub(replace_table, text))
+
+
+def documents() -> list[Path]:
+    """Every file the excerpts, exercise lists and node tables are written into."""
+    return [*sorted((ROOT / "lessons").glob("*/README.md")), ROOT / "README.md", ROOT / "scenes" / "README.md",
+            ROOT / "docs" / "ARCHITECTURE.md"]
 
 
 def main() -> int:
     check = "--check" in sys.argv
     stale = []
-    for readme in sorted((ROOT / "lessons").glob("*/README.md")):
+    for readme in documents():
         text = readme.read_text()
         fresh = sync(text)
         if fresh != text:
