@@ -21,7 +21,7 @@ PYTHON313 ?= $(shell for p in $$(ls $${PYENV_ROOT:-$$HOME/.pyenv}/versions/3.13*
 VENV313   := .venv313
 STAMP313  := $(VENV313)/.installed-$(shell echo $(EXTRAS) | tr , -)
 
-.PHONY: demo test test-py313 lint bench blender-env extension clean
+.PHONY: demo test test-py313 test-wheel lint bench blender-env extension clean
 
 demo: $(STAMP)
 	$(BIN)/raymarch
@@ -31,6 +31,11 @@ test: $(STAMP) $(BLENDER_STAMP)
 	$(BIN)/ruff check raymarch_core tests benchmarks tools blender_addon
 	$(BIN)/python -m pytest -n 2
 	$(BLENDER_VENV)/bin/python -m pytest -n 2 tests/blender
+
+# The course from a wheel with its extras, in a fresh venv outside the checkout (several
+# minutes; the suite runs its bare part): a CI step.
+test-wheel: $(STAMP)
+	RAYMARCH_WHEEL_TESTS=1 $(BIN)/python -m pytest tests/test_wheel.py
 
 # PY313_TESTS: all of the main suite by default (tests/blender is left out there: bpy needs
 # 3.11), as CI runs it; name files to run a part.

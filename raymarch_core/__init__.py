@@ -13,4 +13,4 @@ closures, :mod:`.render` renders them, :mod:`.image` writes PNG/EXR files
 (OpenImageIO) and :mod:`.cli` is the ``raymarch`` command.
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"

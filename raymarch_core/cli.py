@@ -11,6 +11,8 @@
     raymarch lesson N [--check]   a lesson's scenes on both engines, or grade its exercise
     raymarch lesson N --new DIR   start (or grow) your own marcher, DIR/mymarcher.py
     raymarch workbook -o DIR      the lessons as HTML pages, every scene live in WebGL2
+    raymarch init DIR             start your own course folder
+    raymarch progress [DIR]       every exercise: passed, failed or not started
 
 Exit codes: 0 done, 1 failed a check (or a shader failed to compile, or a bug), 2 bad
 input (nothing written), 3 a needed part is missing (no OpenGL context, no display),
@@ -38,6 +40,7 @@ from .commands.common import (
     workers_count,
 )
 from .commands.compare import run_compare
+from .commands.course import run_init, run_progress
 from .commands.lesson import run_lesson
 from .commands.mesh import run_mesh, tolerance_value
 from .commands.preview import run_preview
@@ -78,12 +81,27 @@ def run_command(args: argparse.Namespace) -> int:
     from .budget import BudgetError
     from .engines.blender import BlenderError
     from .engines.gl import GLLimitError
+    from .extras import MissingPartError, extra_of, need
     from .files import OutputError, kept_summary
     from .image import ImageError
     from .render import WorkerError, WorkerKilledError
 
     try:
         return args.run(args)
+    except MissingPartError as err:
+        error(str(err))
+        return MISSING_PART
+    except ModuleNotFoundError as err:  # an optional part a command did not ask for first
+        extra = extra_of(err.name or "")
+        if extra is None:
+            return internal_error(err)
+        try:
+            name = getattr(args.run, "__name__", "").removeprefix("run_")
+            need(extra, command="raymarch" if name in ("", "default") else f"raymarch {name}")
+        except MissingPartError as missing:
+            error(str(missing))
+            return MISSING_PART
+        return internal_error(err)
     except (SceneError, UsageError, OutputError, ImageError, GLLimitError, BlenderError, BudgetError) as err:
         error(str(err))
         return BAD_INPUT
@@ -142,6 +160,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="A ray-marching workbook: sphere tracing signed distance functions, lesson by lesson.",
         epilog="With no command, renders the lesson scenes into out/.",
     )
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"raymarch {__version__}")
     parser.set_defaults(run=run_default, out="out", workers=None, size=None)
     sub = parser.add_subparsers(title="commands", metavar="COMMAND")
 
@@ -217,16 +238,35 @@ def build_parser() -> argparse.ArgumentParser:
                                         "beside the reference, in out/lessonN/check.png.")
     lesson.add_argument("number", type=int, choices=range(1, 7), metavar="N", help="the lesson, 1 to 6")
     lesson.add_argument("--check", nargs="?", const="", default=None, metavar="FILE",
-                        help="grade this file (default: lessons/0N_*/exercise.py; a folder: its mymarcher.py)")
+                        help="grade this file (a folder: its mymarcher.py; default: this folder's mymarcher.py in "
+                             "a course folder, else the lesson's exercise.py)")
     lesson.add_argument("--watch", action="store_true",
-                        help="with --check: grade again, and redraw the picture, whenever the file is saved "
-                             "(Ctrl-C stops)")
+                        help="with --check: grade again, and redraw the picture, whenever the file is saved; "
+                             "once a mymarcher.py passes, go on to the next lesson (Ctrl-C stops)")
     lesson.add_argument("--new", metavar="DIR",
                         help="start DIR/mymarcher.py, your own marcher, or add lesson N's functions to it")
     lesson.add_argument("-o", "--out", default="out", help="output folder (default out/)")
     lesson.add_argument("--size", default="160x120", metavar="WxH",
                         help="image size (default 160x120; with --check, each picture of the 320x240 panel)")
     lesson.set_defaults(run=run_lesson)
+
+    init = sub.add_parser("init", help="start your own course folder: mymarcher.py, the exercises, the scenes",
+                          description="Make DIR a course folder: DIR/mymarcher.py (your marcher, started with "
+                                      "lesson 1's functions), each lesson's exercise.py under DIR/lessons/, the "
+                                      "lesson scenes under DIR/scenes/ and a README with the next commands. In a "
+                                      "folder that holds a course already, it adds what is missing and changes no "
+                                      "file that is there.")
+    init.add_argument("folder", metavar="DIR", help="the course folder (made if it does not exist)")
+    init.set_defaults(run=run_init)
+
+    progress = sub.add_parser("progress", help="every exercise of every lesson: passed, failed or not started",
+                              description="Grade each lesson's functions in the course folder DIR (mymarcher.py, "
+                                          "or the lesson's exercise.py there) quietly, reusing the last verdicts "
+                                          "while a file is unchanged (kept in DIR/.raymarch/), and list every "
+                                          "exercise in order, the first failing one marked with the command that "
+                                          "checks it.")
+    progress.add_argument("folder", metavar="DIR", nargs="?", default=".", help="the course folder (default: here)")
+    progress.set_defaults(run=run_progress)
 
     workbook = sub.add_parser("workbook", help="write the lessons as HTML pages, every scene live in WebGL2",
                               description="Write the lessons as HTML pages into DIR: each scene live in the page "

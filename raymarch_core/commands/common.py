@@ -124,8 +124,12 @@ def require(engine: str) -> None:
     """Refuse an engine this machine cannot run, with its reason (exit code 3)."""
     from ..engines.gl import GLUnavailableError
     from ..engines.registry import engine as find
+    from ..extras import need
 
-    reason = find(engine).missing()
+    found = find(engine)
+    if found.extra:
+        need(found.extra, command=f"--engine {engine}")
+    reason = found.missing()
     if reason:
         raise GLUnavailableError(reason)
 

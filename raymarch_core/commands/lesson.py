@@ -41,7 +41,7 @@ def run_lesson(args: argparse.Namespace) -> int:
     from ..engines.gl import context
 
     context()  # no EGL: one message, before any scene
-    print(f"Lesson {lesson.number}: {lesson.heading}; read lessons/{lesson.folder}/README.md")
+    print(f"Lesson {lesson.number}: {lesson.heading}; read {lesson.readme}")
     failed = False
     for path in lesson.scenes:
         print()
@@ -52,9 +52,13 @@ def run_lesson(args: argparse.Namespace) -> int:
 
 
 def learner_file(lesson, given: str) -> Path:
-    """The file to grade: the lesson's exercise.py by default; a folder means its mymarcher.py."""
+    """The file to grade: a folder means its mymarcher.py; by default, this folder's
+    mymarcher.py in a course folder (raymarch init), else the lesson's own exercise.py."""
+    from .course import is_course
+
     if not given:
-        return lesson.path / "exercise.py"
+        here = Path.cwd()
+        return here / "mymarcher.py" if is_course(here) else lesson.path / "exercise.py"
     path = Path(given)
     return path / "mymarcher.py" if path.is_dir() else path
 
@@ -103,11 +107,34 @@ def watch(lesson, path: Path, out: Path, size: tuple[int, int]) -> int:
         if stamp != seen:
             seen = stamp
             try:
-                grade_once(lesson, path, out, size, reference)
+                passed = grade_once(lesson, path, out, size, reference) == 0
             except ExerciseError as err:
                 print(f"error: {err}")
+                passed = False
+            following = next_lesson(lesson, path) if passed else None
+            if following is not None:
+                lesson, reference, seen = following, {}, _stamp(path)
+                out = out.parent / f"lesson{lesson.number}"
+                continue
             print(f"--- waiting for the next save of {path.name} ---", flush=True)
         time.sleep(WATCH_INTERVAL)
+
+
+def next_lesson(lesson, path: Path):
+    """After a passing mymarcher.py: the next lesson, its functions added to the file (as
+    --new does), said in one line; None after lesson 6, or for another file."""
+    from ..course.lessons import LESSONS
+    from ..course.mine import grow
+
+    if path.name != "mymarcher.py" or lesson.number == len(LESSONS):
+        if path.name == "mymarcher.py":
+            print(f"lesson {lesson.number} passes: that is the whole course. Well done.")
+        return None
+    following = LESSONS[lesson.number]
+    _, added = grow(path.parent, following.number)
+    news = f"; its {', '.join(added)} added to {path.name}" if added else ""
+    print(f"lesson {lesson.number} passes: on to lesson {following.number}, {following.title}{news}", flush=True)
+    return following
 
 
 def _stamp(path: Path):

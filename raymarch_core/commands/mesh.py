@@ -27,17 +27,14 @@ def tolerance_value(text: str) -> float:
 
 
 def run_mesh(args: argparse.Namespace) -> int:
+    from ..extras import need
+
+    need("mesh", command="raymarch mesh")
     from ..engines.export import FORMATS
     from ..files import atomic_path, check_output_file
 
     path = check_output_file(args.out, FORMATS, inputs=[args.scene])
     scene = load(args.scene)
-    try:
-        import manifold3d  # noqa: F401
-        import trimesh  # noqa: F401
-    except ImportError as err:
-        raise UsageError(f"raymarch mesh needs manifold3d and trimesh ({err.name} is missing): "
-                         "pip install 'raymarch-workbook[mesh]'") from None
     from ..engines.export import write_meshes
     from ..engines.mesh import MeshError
 

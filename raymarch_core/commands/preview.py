@@ -14,8 +14,10 @@ def run_preview(args: argparse.Namespace) -> int:
 
     from ..budget import check_render
     from ..engines.gl import GLUnavailableError
+    from ..extras import need
     from ..files import check_output_dir
 
+    need("preview", command="raymarch preview")
     size = parse_size(args.size)
     scene = load(args.scene)  # a missing or broken scene: its message and exit code 2, before any window
     check_render(scene.with_render(width=size[0], height=size[1]), "gl-single")  # each frame's work

@@ -13,6 +13,9 @@ from .common import UsageError, engine_name, load, parse_overrides, render_timed
 
 
 def run_render(args: argparse.Namespace) -> int:
+    from ..extras import need
+
+    need("images", command="raymarch render")
     from ..image import check_output_path, write_frame
 
     overrides = parse_overrides(args.overrides, args.size)

@@ -10,6 +10,9 @@ from .common import UsageError, lesson_scenes, load, parse_overrides, render_tim
 
 def run_default(args: argparse.Namespace) -> int:
     """The walk through the lessons, in order: each lesson's scenes rendered into out/."""
+    from ..extras import need
+
+    need("images", command="raymarch (the walk through the lessons, written as PNG)")
     from ..course.lessons import LESSONS
     from ..files import check_output_dir
     from ..image import write_frame
@@ -23,7 +26,7 @@ def run_default(args: argparse.Namespace) -> int:
     overrides = parse_overrides([], args.size)
     for lesson in LESSONS:
         print(f"\nLesson {lesson.number}: {lesson.heading}")
-        print(f"  read lessons/{lesson.folder}/README.md; try: raymarch lesson {lesson.number} --check")
+        print(f"  read {lesson.readme}; try: raymarch lesson {lesson.number} --check")
         print(f"  {'scene':<34} {'size':>9} {'time':>8} {'px/s':>9}")
         for path in lesson.scenes:
             scene = load(str(path), overrides)

@@ -31,14 +31,11 @@ def build_workbook(out: Path, size: str, echo=say) -> tuple[list[Path], list[Pat
 
 
 def run_workbook(args: argparse.Namespace) -> int:
-    import importlib.util
-
-    from ..engines.gl import GLUnavailableError, context
+    from ..engines.gl import context
+    from ..extras import need
     from ..files import check_output_dir
 
-    for module in ("markdown_it", "matplotlib"):
-        if importlib.util.find_spec(module) is None:  # the missing-part exit code, 3, as for EGL
-            raise GLUnavailableError(f"raymarch workbook needs {module}: pip install 'raymarch-workbook[workbook]'")
+    need("workbook", "images", "gl", command="raymarch workbook")
     parse_size(args.size)
     from ..course.lessons import LESSONS
     from ..paths import LESSONS as LESSON_DIR

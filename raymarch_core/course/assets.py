@@ -136,13 +136,15 @@ def bundled_editor(cache: Path) -> Path:
 
 def package_zip(path: Path) -> None:
     """raymarch_core's Python files, the lessons' exercise files and the scenes, as the
-    checkout lays them out (paths.ROOT is the folder they are unpacked into)."""
-    from ..paths import ROOT
+    checkout lays them out (the worker unpacks them into one folder, where paths.py finds
+    scenes/ and lessons/ beside raymarch_core/), from a checkout or an install alike."""
+    from ..paths import COURSE, PACKAGE
 
-    package = Path(__file__).resolve().parent.parent
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
-        for source in sorted(package.rglob("*.py")):
-            archive.write(source, f"raymarch_core/{source.relative_to(package)}")
+        for source in sorted(PACKAGE.rglob("*.py")):
+            inside = source.relative_to(PACKAGE)
+            if "_course" not in inside.parts and "__pycache__" not in inside.parts:
+                archive.write(source, f"raymarch_core/{inside.as_posix()}")
         for pattern in ("scenes/**/*.toml", "lessons/*/exercise.py", "lessons/*/solution.py"):
-            for source in sorted(ROOT.glob(pattern)):
-                archive.write(source, str(source.relative_to(ROOT)))
+            for source in sorted(COURSE.glob(pattern)):
+                archive.write(source, source.relative_to(COURSE).as_posix())

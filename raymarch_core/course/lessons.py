@@ -12,12 +12,14 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import math
+import sys
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
 
-from ..paths import ROOT
+from ..paths import LESSONS as LESSON_DIR
+from ..paths import SCENES
 from ..render import CHANNELS, Frame, Parts, render
 from ..scene import Scene, load_scene
 from .exercises import EXERCISES
@@ -50,12 +52,20 @@ class Lesson:
         return f"{self.title} ({self.french})" if self.french else self.title
 
     @property
+    def readme(self) -> str:
+        """Where to read the lesson: lessons/0N_*/README.md in a checkout, its installed copy
+        otherwise (or the workbook's page: raymarch workbook -o DIR)."""
+        from ..paths import INSTALLED
+
+        return str(self.path / "README.md") if INSTALLED else f"lessons/{self.folder}/README.md"
+
+    @property
     def path(self) -> Path:
-        return ROOT / "lessons" / self.folder
+        return LESSON_DIR / self.folder
 
     @property
     def scenes(self) -> list[Path]:
-        return sorted((ROOT / "scenes" / f"lesson{self.number}").glob("*.toml"))
+        return sorted((SCENES / f"lesson{self.number}").glob("*.toml"))
 
 
 LESSONS = [
@@ -92,6 +102,8 @@ def load_exercise(path: Path) -> ModuleType:
             f": {err.text.strip()}" if err.text else "")) from None
     spec = importlib.util.spec_from_file_location(f"exercise_{abs(hash(str(path)))}", path)
     module = importlib.util.module_from_spec(spec)
+    writes_bytecode = sys.dont_write_bytecode
+    sys.dont_write_bytecode = True  # no __pycache__ beside a learner's file (an installed exercise.py too)
     try:
         with time_limit(grader_seconds()):
             spec.loader.exec_module(module)
@@ -104,6 +116,8 @@ def load_exercise(path: Path) -> ModuleType:
     except Exception as err:  # a learner's file may raise anything while loading
         raise ExerciseError(f"{path}: it does not load: {type(err).__name__}: {err}{learner_line(err, path)}"
                             ) from None
+    finally:
+        sys.dont_write_bytecode = writes_bytecode
     module.__grader_path__ = path
     return module
 
@@ -167,7 +181,7 @@ def check_scenes(lesson: Lesson, size: tuple[int, int]) -> list[Scene]:
     """The lesson's check scenes, each at its cell of the check picture: the whole ``size``
     for one scene, a quarter of it (a 2 x 2 grid) for two to four."""
     w, h = size if len(lesson.check) == 1 else (max(1, size[0] // 2), max(1, size[1] // 2))
-    return [load_scene(ROOT / "scenes" / f"{name}.toml").with_render(width=w, height=h)
+    return [load_scene(SCENES / f"{name}.toml").with_render(width=w, height=h)
             for name in lesson.check]
 
 

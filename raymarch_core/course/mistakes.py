@@ -13,7 +13,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..image import frame_array, srgb_encode, write_pixels
-from ..paths import ROOT
+from ..paths import LESSONS, SCENES
 from ..render import Parts, render
 from ..scene import load_scene
 
@@ -21,7 +21,7 @@ SIZE = {"width": 160, "height": 120}
 
 
 def scene(name: str, **render_settings):
-    return load_scene(ROOT / "scenes" / f"{name}.toml").with_render(**SIZE, **render_settings)
+    return load_scene(SCENES / f"{name}.toml").with_render(**SIZE, **render_settings)
 
 
 def changed(right, wrong) -> int:
@@ -41,7 +41,7 @@ def pair(root: Path, folder: str, name: str, right, wrong):
     return a, b
 
 
-def what_goes_wrong(root: Path = ROOT / "lessons") -> list[str]:
+def what_goes_wrong(root: Path = LESSONS) -> list[str]:
     """Render the "What goes wrong" pairs into root/0N_*/images/wrong-*.png; return the figures."""
 
     figures = []

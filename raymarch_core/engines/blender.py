@@ -6,7 +6,7 @@ from __future__ import annotations
 import signal
 from pathlib import Path
 
-from ..paths import ROOT
+from ..paths import CHECKOUT, INSTALLED
 
 
 class BlenderError(ValueError):
@@ -17,12 +17,18 @@ def blender_python() -> Path:
     """The Python of the Blender environment (bpy pins numpy 1.26, so it lives apart)."""
     import os
 
-    path = Path(os.environ.get("RAYMARCH_BLENDER_PYTHON", ROOT / ".venv-blender" / "bin" / "python"))
-    if not path.exists():
-        from .gl import GLUnavailableError
+    from ..extras import MissingPartError
 
-        raise GLUnavailableError(f"the Blender environment is missing ({path}): run `make blender-env`, or set "
-                                 "RAYMARCH_BLENDER_PYTHON to a Python with bpy and manifold3d")
+    given = os.environ.get("RAYMARCH_BLENDER_PYTHON")
+    path = Path(given) if given else CHECKOUT / ".venv-blender" / "bin" / "python"
+    if not path.exists():
+        if INSTALLED:  # bpy pins numpy 1.26 and cannot share an environment with the images extra
+            raise MissingPartError(
+                f"the Blender environment is missing ({path}): set RAYMARCH_BLENDER_PYTHON to the python of an "
+                "environment with bpy and manifold3d (pip install 'raymarch-workbook[blender]' there, apart from this "
+                "one); to work inside Blender itself, install the extension zip (make extension in a checkout)")
+        raise MissingPartError(f"the Blender environment is missing ({path}): run `make blender-env`, or set "
+                               "RAYMARCH_BLENDER_PYTHON to a Python with bpy and manifold3d")
     return path
 
 
@@ -30,9 +36,8 @@ def call_blender(arguments: list[str]) -> int:
     import os
     import subprocess
 
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    code = subprocess.call([str(blender_python()), "-m", "blender_addon.headless", *arguments],
-                           cwd=ROOT, env=env)
+    env = dict(os.environ, PYTHONPATH=str(CHECKOUT))  # raymarch_core and blender_addon: the checkout or site-packages
+    code = subprocess.call([str(blender_python()), "-m", "blender_addon.headless", *arguments], env=env)
     if code < 0:  # killed by a signal
         return 130 if code == -signal.SIGINT else 1  # the exit codes of Ctrl-C and of a failure
     return code

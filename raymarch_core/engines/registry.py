@@ -31,6 +31,8 @@ class Engine:
     draw: Callable[..., Frame]
     missing: Callable[[], str | None]
     """None when the engine can run here; otherwise the reason it cannot."""
+    extra: str | None = None
+    """The extra (extras.py) it needs installed, asked before ``missing``."""
 
 
 def _reference(scene: Scene, workers: int | None = None, progress=None) -> Frame:
@@ -94,11 +96,11 @@ def _blender(scene: Scene, workers: int | None = None, progress=None) -> Frame:
 
 ENGINES: dict[str, Engine] = {e.name: e for e in (
     Engine("reference", "the pure-Python marcher, float64", _reference, lambda: None),
-    Engine("gl-single", "the GLSL fast path, float32", _gl("single"), _gl_missing("single")),
-    Engine("gl-double", "the GLSL fast path, float64", _gl("double"), _gl_missing("double")),
-    Engine("mesh", "manifold3d meshes, ray cast (A and Z; RGB is the mask)", _mesh, _mesh_missing),
+    Engine("gl-single", "the GLSL fast path, float32", _gl("single"), _gl_missing("single"), "gl"),
+    Engine("gl-double", "the GLSL fast path, float64", _gl("double"), _gl_missing("double"), "gl"),
+    Engine("mesh", "manifold3d meshes, ray cast (A and Z; RGB is the mask)", _mesh, _mesh_missing, "mesh"),
     Engine("blender", "Blender's Cycles in the match look (RGB; A and Z from the meshes)", _blender,
-           _blender_missing),
+           _blender_missing, "mesh"),
 )}
 MARCHERS = ("reference", "gl-single", "gl-double")
 """The engines that march, with every channel: the ones stress and study compare."""
