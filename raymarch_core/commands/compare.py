@@ -58,8 +58,10 @@ def run_compare_mesh(args: argparse.Namespace, scene, folder: Path) -> int:
 
 
 def run_compare(args: argparse.Namespace) -> int:
+    from ..extras import need
     from ..files import check_output_dir
 
+    need("images", "gl" if args.against == "gl" else "mesh", command=f"raymarch compare --against {args.against}")
     scene = load(args.scene, parse_overrides(args.overrides, args.size))
     folder = check_output_dir(Path(args.out) if args.out else Path("out") / "compare" / Path(args.scene).stem,
                               (args.scene,))

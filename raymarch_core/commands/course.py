@@ -195,8 +195,15 @@ def graded(lesson, path: Path, names: list[str]) -> list[tuple[str, str, str]]:
         if v is None or v.summary.startswith("not written yet") or "does not define" in v.summary:
             statuses.append((name, "not started", ""))
         else:
-            statuses.append((name, "passed" if v.passed else "failed", "" if v.passed else v.summary))
+            statuses.append((name, "passed" if v.passed else "failed", "" if v.passed else reason(v)))
     return statuses
+
+
+def reason(verdict) -> str:
+    """A failed verdict in one line: its first failing case, as the check says it."""
+    failing = next((line.text for line in verdict.lines if not line.passed), "")
+    text = " ".join(filter(None, [failing.strip(), verdict.diagnosis.strip()])) or verdict.summary
+    return text if len(text) <= 160 else text[:157] + "..."
 
 
 def _read_kept(folder: Path) -> dict:

@@ -22,9 +22,13 @@ WATCH_INTERVAL = 0.2
 
 def run_lesson(args: argparse.Namespace) -> int:
     from ..course.lessons import LESSONS
+    from ..extras import need
     from ..files import check_output_dir
 
     lesson = LESSONS[args.number - 1]
+    if args.new is None:  # the check's picture, or the lesson's scenes on both engines
+        need("images", *(() if args.check is not None else ("gl",)), command=f"raymarch lesson {lesson.number}"
+             + (" --check" if args.check is not None else ""))
     if args.watch and args.check is None:
         raise UsageError("--watch goes with --check: raymarch lesson N --check FILE --watch")
     if args.new is not None:
@@ -113,7 +117,7 @@ def watch(lesson, path: Path, out: Path, size: tuple[int, int]) -> int:
                 passed = False
             following = next_lesson(lesson, path) if passed else None
             if following is not None:
-                lesson, reference, seen = following, {}, _stamp(path)
+                lesson, reference, seen = following, {}, None  # graded at once: the stubs just added
                 out = out.parent / f"lesson{lesson.number}"
                 continue
             print(f"--- waiting for the next save of {path.name} ---", flush=True)

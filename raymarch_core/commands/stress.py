@@ -8,6 +8,9 @@ from .common import FAILED, UsageError, chosen_engines, parse_size
 
 
 def run_stress(args: argparse.Namespace) -> int:
+    from ..extras import need
+
+    need("images", command="raymarch stress")
     from ..checks.stress import CASE_NAMES, CASES
 
     unknown = [c for c in args.cases if c not in CASE_NAMES]

@@ -9,6 +9,9 @@ from .common import UsageError, chosen_engines, load, parse_size
 
 
 def run_study(args: argparse.Namespace) -> int:
+    from ..extras import need
+
+    need("images", "study", command="raymarch study")
     from ..checks.study import DEFAULT_KNOBS, StudyError, parse_knob
 
     try:
