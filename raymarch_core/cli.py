@@ -15,7 +15,8 @@
     raymarch progress [DIR]       every exercise: passed, failed or not started
 
 Exit codes: 0 done, 1 failed a check (or a shader failed to compile, or a bug), 2 bad
-input (nothing written), 3 a needed part is missing (no OpenGL context, no display),
+input (nothing written), 3 a needed part is missing (an optional extra, no OpenGL
+context, no display),
 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
 """
 
