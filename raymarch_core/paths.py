@@ -41,6 +41,11 @@ INSTALLED = COURSE != CHECKOUT
 """Whether this is an install (the course inside the package) rather than a checkout."""
 
 
+def package_file(*parts: str) -> Path:
+    """A file the package carries (course/live.js, course/web/...), through importlib.resources."""
+    return Path(str(files("raymarch_core").joinpath(*parts)))
+
+
 def lesson_scenes() -> list[Path]:
     """The lesson scenes, in lesson order: scenes/lesson1/*.toml, then lesson2, ..."""
     return sorted(SCENES.glob("lesson*/*.toml"))

@@ -137,6 +137,17 @@ def test_with_the_extras_the_course_runs_from_any_folder(installed, wheel, tmp_p
     assert all(" passed" in line for line in lines[1:lesson2] if line.startswith("  "))
     assert all("not started" in line for line in lines[lesson2:] if line.startswith("  "))
 
+    blender_python = ROOT / ".venv-blender" / "bin" / "python"  # what `make test` makes; any bpy environment does
+    if blender_python.exists():
+        scene = course / "scenes" / "lesson5" / "sphere_difference_cube.toml"
+        built = run([raymarch, "blender", str(scene), "-o", "diff.blend"], cwd=here,
+                    env={"RAYMARCH_BLENDER_PYTHON": str(blender_python)})
+        assert built.returncode == 0 and (here / "diff.blend").stat().st_size > 0, built.stdout + built.stderr
+    unpointed = run([raymarch, "blender", str(course / "scenes" / "lesson1" / "sphere_mask.toml"), "-o", "a.blend"],
+                    cwd=here, env={"RAYMARCH_BLENDER_PYTHON": str(here / "no-python")})
+    assert unpointed.returncode == 3 and "RAYMARCH_BLENDER_PYTHON" in unpointed.stderr
+    assert "extension zip" in unpointed.stderr and not (here / "a.blend").exists()
+
     pages = run([raymarch, "workbook", "-o", "wb", "--size", "64x48"], cwd=here, env={"RAYMARCH_OFFLINE": "1"})
     assert pages.returncode == 0, pages.stdout[-1500:] + pages.stderr[-1500:]
     assert (here / "wb" / "index.html").is_file() and (here / "wb" / "live.js").is_file()

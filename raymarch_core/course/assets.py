@@ -26,11 +26,13 @@ import urllib.request
 import zipfile
 from pathlib import Path
 
+from ..paths import package_file
+
 PYODIDE_VERSION = "0.29.5"
 PYODIDE_INTEGRITY = "sha512-TkYrUv9m8QmfImADKRmpwZulL48E0uUaBSO+dvRQKyAJc0qh9gu7jn8btyHPh3NZm1r2IH2YrJhIr7Q2B9urAw=="
 PYODIDE_FILES = ("pyodide.mjs", "pyodide.asm.js", "pyodide.asm.wasm", "python_stdlib.zip", "pyodide-lock.json")
 REGISTRY = "https://registry.npmjs.org"
-WEB = Path(__file__).with_name("web")
+WEB = package_file("course", "web")
 
 
 class AssetError(RuntimeError):

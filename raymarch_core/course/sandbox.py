@@ -86,8 +86,9 @@ class Child:
         commands_r, self.commands = os.pipe()
         stray_r, stray_w = os.pipe()
         job = {**job, "results": results_w, "commands": commands_r}
-        package = Path(__file__).resolve().parent.parent.parent
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(package),
+        from ..paths import CHECKOUT  # the folder that holds raymarch_core: the checkout or site-packages
+
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(CHECKOUT),
                                                                          os.environ.get("PYTHONPATH")])))
         self.process = subprocess.Popen(
             [sys.executable, "-m", "raymarch_core.course.child", json.dumps(job)], stdin=subprocess.DEVNULL,

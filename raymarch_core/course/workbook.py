@@ -26,7 +26,7 @@ import shutil
 from collections.abc import Callable
 from pathlib import Path
 
-from ..paths import code_hash
+from ..paths import code_hash, package_file
 from .exercises import EXERCISES
 from .lessons import LESSONS
 
@@ -471,7 +471,7 @@ def build(out: Path, size: str = "320x240", pictures: Callable[[Path, Path], boo
         for name, make in items:
             copy_tree(cache.folder(f"diagram {name}", lambda where, make=make, f=folder, n=name:
                                    make(where / f / "images" / n)), out)
-    written.copy(Path(__file__).with_name("live.js"), out / "live.js")
+    written.copy(package_file("course", "live.js"), out / "live.js")
     from .assets import install
 
     exercises = install(out, out / ".cache", echo)

@@ -35,9 +35,15 @@ def blender_python() -> Path:
 def call_blender(arguments: list[str]) -> int:
     import os
     import subprocess
+    import tempfile
 
-    env = dict(os.environ, PYTHONPATH=str(CHECKOUT))  # raymarch_core and blender_addon: the checkout or site-packages
-    code = subprocess.call([str(blender_python()), "-m", "blender_addon.headless", *arguments], env=env)
+    python = blender_python()
+    with tempfile.TemporaryDirectory(prefix="raymarch-blender-") as only:
+        if INSTALLED:  # site-packages would bring this environment's numpy 2 into bpy's: link just the two
+            for name in ("raymarch_core", "blender_addon"):
+                os.symlink(CHECKOUT / name, Path(only) / name)
+        env = dict(os.environ, PYTHONPATH=only if INSTALLED else str(CHECKOUT))
+        code = subprocess.call([str(python), "-m", "blender_addon.headless", *arguments], env=env)
     if code < 0:  # killed by a signal
         return 130 if code == -signal.SIGINT else 1  # the exit codes of Ctrl-C and of a failure
     return code
