@@ -160,9 +160,16 @@ def test_with_the_extras_the_course_runs_from_any_folder(installed, wheel, tmp_p
 def test_python_m_build_makes_an_sdist_with_the_tests_and_a_wheel_that_twine_passes(tmp_path):
     import tarfile
 
-    built = run([sys.executable, "-m", "build", "--outdir", str(tmp_path), str(ROOT)], cwd=tmp_path, timeout=900)
+    tools = tmp_path / "release-tools"
+    venv.EnvBuilder(with_pip=True, clear=True).create(tools)
+    python = str(tools / "bin" / "python")
+    got = run([python, "-m", "pip", "install", "-q", "-c", str(ROOT / "constraints" / "release.txt"), "build", "twine"],
+              cwd=tmp_path, timeout=900)
+    assert got.returncode == 0, got.stderr[-1500:]
+    out = tmp_path / "dist"
+    built = run([python, "-m", "build", "--outdir", str(out), str(ROOT)], cwd=tmp_path, timeout=900)
     assert built.returncode == 0, built.stdout[-1500:] + built.stderr[-1500:]
-    sdist, wheel_file = next(tmp_path.glob("*.tar.gz")), next(tmp_path.glob("*.whl"))
+    sdist, wheel_file = next(out.glob("*.tar.gz")), next(out.glob("*.whl"))
     with tarfile.open(sdist) as archive:
         names = archive.getnames()
     top = names[0].split("/")[0]
@@ -170,5 +177,5 @@ def test_python_m_build_makes_an_sdist_with_the_tests_and_a_wheel_that_twine_pas
                    "scenes/lesson1/sphere_mask.toml", "setup.py", "CHANGELOG.md", "constraints/main.txt"):
         assert f"{top}/{needed}" in names, f"the sdist has no {needed}"
     assert not [n for n in names if "/blender_addon/wheels/" in n or "__pycache__" in n]
-    checked = run([sys.executable, "-m", "twine", "check", "--strict", str(sdist), str(wheel_file)], cwd=tmp_path)
+    checked = run([python, "-m", "twine", "check", "--strict", str(sdist), str(wheel_file)], cwd=tmp_path)
     assert checked.returncode == 0, checked.stdout + checked.stderr
