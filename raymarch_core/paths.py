@@ -32,8 +32,6 @@ def _course_root() -> Path:
 
 COURSE = _course_root()
 """The folder that holds scenes/ and lessons/: the checkout, or the package's copy."""
-ROOT = COURSE
-"""The course's root, as the lessons' paths (lessons/01_marcher/exercise.py) are relative to."""
 SCENES = COURSE / "scenes"
 LESSONS = COURSE / "lessons"
 STRESS = SCENES / "stress"
