@@ -12,7 +12,7 @@ neither is part of the product, so they live here.
 from __future__ import annotations
 
 from raymarch_core.engines.glsl import Generator
-from raymarch_core.engines.glsl.templates import HARD_SHADOW, HIT_COLOURS, MARCH_RELAXED, SOFT_SHADOW
+from raymarch_core.engines.glsl.templates import HARD_SHADOW, HIT_COLOURS, MARCH, MARCH_RELAXED, SOFT_SHADOW
 
 GENERAL_UNIFORMS = """
 uniform int u_shading;      // 0 mask, 1 depth, 2 steps, 3 flat, 4 normals, 5 lit
@@ -82,11 +82,11 @@ class Branching(Generator):
         return [f"const int MAX_STEPS = {self.scene.render.max_steps};\n", GENERAL_UNIFORMS]
 
     def march(self) -> str:
-        return MARCH_RELAXED
+        return self.along_or(MARCH, "d") if self.steps_along else MARCH_RELAXED  # along.py: the scene's floors
 
     def shadow_parts(self) -> list[str]:
-        return [HARD_SHADOW.replace("real shadow(", "real hard_shadow("),
-                SOFT_SHADOW.replace("real shadow(", "real soft_shadow("), GENERAL_SHADOW]
+        return [self.along_or(HARD_SHADOW, "l").replace("real shadow(", "real hard_shadow("),
+                self.along_or(SOFT_SHADOW, "l").replace("real shadow(", "real soft_shadow("), GENERAL_SHADOW]
 
     def shadow_reach(self) -> str:
         return "t_max"  # no per-scene escape (escape.py): a shadow ray marches to the light

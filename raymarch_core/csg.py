@@ -198,6 +198,20 @@ class Operator(Node):
         return "".join(lines) + "    return vec2r(d, m);\n"
 
     # --- the mesh face (see mesh.py): manifold3d booleans, or a level set when smooth
+    def level_set_box(self, ctx) -> tuple[float, ...] | None:
+        """Where a smooth one's level set samples: its own box, with a margin of 8 tolerances;
+        None for a sharp one, or without a box (a plane below: the children's meshes say)."""
+        box = cull.own_box(self) if self.smooth > 0.0 else None
+        if box is None:
+            return None
+        pad = ctx.margin()
+        return tuple(v - pad for v in box[0]) + tuple(v + pad for v in box[1])
+
+    def check_mesh(self, ctx) -> None:
+        box = self.level_set_box(ctx)
+        if box is not None:  # a grid past the limit is refused before any mesh is built
+            ctx.check_level_set(self, box)
+
     def mesh(self, ctx, children):
         if self.smooth > 0.0:  # a level set in the bounds box (or, with a plane below, the meshes')
             box = cull.own_box(self)
@@ -209,13 +223,21 @@ class Operator(Node):
                     hi.append(mesh_box[3:])
                 box = (tuple(min(b[k] for b in lo) - self.smooth for k in range(3)),
                        tuple(max(b[k] for b in hi) + self.smooth for k in range(3)))
-            pad = 8.0 * ctx.tolerance
+            pad = ctx.margin()
             bounds = tuple(v - pad for v in box[0]) + tuple(v + pad for v in box[1])
             return ctx.level_set(self.without_transform(), bounds)
         result = children[0]
         for solid in children[1:]:
             result = self.mesh_pair(result, solid)
         return result
+
+    def mesh_uses_children(self) -> bool:
+        return self.smooth == 0.0 or cull.own_box(self) is None
+
+    def mesh_child_share(self) -> float:
+        """A half for sharp booleans: where two surfaces cross, the rim the boolean cuts lies
+        on both meshes, so their sags add up there (mesh.py)."""
+        return 0.5 if self.smooth == 0.0 else 1.0
 
     def without_transform(self) -> Operator:
         from dataclasses import replace

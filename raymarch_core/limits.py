@@ -56,8 +56,9 @@ STEPS = Limit("RAYMARCH_MAX_STEPS", 100_000, "march steps")
 BOUNCES = Limit("RAYMARCH_MAX_BOUNCES", 64, "mirror bounces")
 MESH_COPIES = Limit("RAYMARCH_MAX_MESH_COPIES", 4096, "copies of a repeat in a mesh")
 MESH_GRID = Limit("RAYMARCH_MAX_MESH_GRID", 16_777_216, "points in one level-set grid")
-"""Each point is one call of the node's pure-Python SDF (today's grid, the object's size / 96,
-has 97^3 at most)."""
+"""Each point is one evaluation of the node's SDF; the grid's spacing is 4 x the tolerance
+(engines/mesh.py), so a finer tolerance needs a larger grid, refused past this with the
+finest tolerance that fits (256^3)."""
 SAMPLES = Limit("RAYMARCH_MAX_SAMPLES", 16, "anti-aliasing samples per pixel side (16: 256 rays a pixel)")
 AO_SAMPLES = Limit("RAYMARCH_MAX_AO_SAMPLES", 64, "ambient-occlusion samples")
 NODES = Limit("RAYMARCH_MAX_NODES", 1_000, "nodes")

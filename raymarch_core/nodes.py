@@ -206,6 +206,16 @@ class Node:
         """A manifold3d solid in the node's own frame (see mesh.py), from the children's."""
         raise NotImplementedError(f"{self.type_name} has no mesh")
 
+    def mesh_uses_children(self) -> bool:
+        """Whether the mesh face reads its children's meshes (a level set sampled in the node's
+        own box does not, and mesh.build then leaves them unbuilt)."""
+        return True
+
+    def mesh_child_share(self) -> float:
+        """The share of the tolerance its children's meshes are built to: 1, or less where the
+        mesh face adds their errors up (a boolean's rims, mesh.py)."""
+        return 1.0
+
     def check_mesh(self, ctx) -> None:
         """Refuse, before any mesh of the scene is built, what this node's mesh face would
         refuse or crash on (raise MeshError); most nodes can only tell once their children are built."""

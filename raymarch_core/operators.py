@@ -72,6 +72,17 @@ class Unary(Node):
         return (f"{prelude}    vec2r s = {children[0]}({q});\n    real d = s.x;\n"
                 f"    return vec2r({self.glsl_after(p, lit)}, s.y);\n")
 
+    MESHED_BY_LEVEL_SET: ClassVar[bool] = False
+    """Whether the mesh face is ``level_set_mesh``: its grid is then checked before any mesh."""
+
+    def check_mesh(self, ctx) -> None:
+        from .cull import own_box
+
+        box = own_box(self) if self.MESHED_BY_LEVEL_SET else None
+        if box is not None:  # a grid past the limit is refused before any mesh is built
+            margin = ctx.margin()
+            ctx.check_level_set(self, tuple(v - margin for v in box[0]) + tuple(v + margin for v in box[1]))
+
     def level_set_mesh(self, ctx, children: list, pad: float, thinnest: tuple | None = None):
         """A mesh of the zero set, sampled in the node's own ``bounds`` box (which holds the whole
         solid, the slack of a bound included), or, where it has none (a plane below), in the
@@ -84,7 +95,7 @@ class Unary(Node):
         if box is None:
             lo, hi = children[0].bounding_box()[:3], children[0].bounding_box()[3:]
             box = tuple(v - pad for v in lo), tuple(v + pad for v in hi)
-        margin = 8.0 * ctx.tolerance
+        margin = ctx.margin()
         bounds = tuple(v - margin for v in box[0]) + tuple(v + margin for v in box[1])
         edge = ctx.grid_edge(bounds)
         if thinnest is not None and thinnest[1] < edge:
@@ -93,9 +104,9 @@ class Unary(Node):
                 problem = f"its {key} stretches a {what[0]} {wall:.3g} across"
             else:
                 problem = f"its {key} makes a wall {wall:.3g} thick"
-            raise MeshError(f"{problem}, thinner than the mesh's level-set grid ({edge:.3g} here: the object's "
-                            "size / 96), which would lose it (the marcher draws it as it is; the mesh needs a "
-                            f"smaller {key} or a larger {what[0] if what else 'wall'})")
+            raise MeshError(f"{problem}, thinner than the mesh's level-set grid ({edge:.3g} here: 4 x the "
+                            "tolerance), which would lose it (the marcher draws it as it is; the mesh needs a finer "
+                            f"--tolerance, a smaller {key} or a larger {what[0] if what else 'wall'})")
         plain = replace(self, scale=1.0, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0))
         return ctx.level_set(plain, bounds)
 
@@ -153,6 +164,7 @@ class Round(Unary):
     """Round:  SDF(p) = d(p) - r.  The surface moves out by r and its edges become round.
     Exact outside where the child is exact (the distance to the offset surface); a bound inside."""
 
+    MESHED_BY_LEVEL_SET: ClassVar[bool] = True
     type_name: ClassVar[str] = "round"
     DOC: ClassVar = ('`radius` (> 0)',
                      '`d - r`: the surface pushed out by r, edges rounded',
@@ -174,6 +186,11 @@ class Round(Unary):
     def exact(self, children: list[bool]) -> bool:
         return children[0]
 
+    def mesh_uses_children(self) -> bool:
+        from .cull import own_box
+
+        return own_box(self) is None
+
     def mesh(self, ctx, children: list):
         return self.level_set_mesh(ctx, children, self.radius)
 
@@ -184,6 +201,7 @@ class Onion(Unary):
     """Onion:  SDF(p) = |d(p)| - t.  A hollow shell reaching t to either side of the surface.
     Exact outside the shell where the child is exact."""
 
+    MESHED_BY_LEVEL_SET: ClassVar[bool] = True
     type_name: ClassVar[str] = "onion"
     DOC: ClassVar = ('`thickness` (> 0)',
                      '`|d| - t`: a hollow shell reaching t to either side',
@@ -205,6 +223,11 @@ class Onion(Unary):
 
     def exact(self, children: list[bool]) -> bool:
         return children[0]  # outside the shell: | |d| - t | is the distance to it
+
+    def mesh_uses_children(self) -> bool:
+        from .cull import own_box
+
+        return own_box(self) is None
 
     def mesh(self, ctx, children: list):
         return self.level_set_mesh(ctx, children, self.thickness, thinnest=("thickness", 2.0 * self.thickness))
@@ -274,6 +297,7 @@ class Elongate(Unary):
     at the planes through its origin and its halves moved apart by 2h, the gap filled by
     the cut's prism.  Exact outside where the child is exact; inside, a bound."""
 
+    MESHED_BY_LEVEL_SET: ClassVar[bool] = True
     type_name: ClassVar[str] = "elongate"
     DOC: ClassVar = ('`h` (three numbers >= 0, not all 0)',
                      "the child at `p - clamp(p, -h, h)`: cut at the origin's planes, pulled apart by 2h",
@@ -452,11 +476,20 @@ class Turn(Unary):
         and the cylinder lies in the box."""
         return 1.0
 
-    def mesh(self, ctx, children: list):
+    def level_set_box(self, ctx) -> tuple[float, ...]:
         lo, hi = self.region().bounds()
-        pad = 8.0 * ctx.tolerance
+        pad = ctx.margin()
+        return tuple(v - pad for v in lo) + tuple(v + pad for v in hi)
+
+    def check_mesh(self, ctx) -> None:
+        ctx.check_level_set(self, self.level_set_box(ctx))  # before any mesh is built
+
+    def mesh_uses_children(self) -> bool:
+        return False  # a level set in its region's box
+
+    def mesh(self, ctx, children: list):
         plain = replace(self, scale=1.0, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0))
-        return ctx.level_set(plain, tuple(v - pad for v in lo) + tuple(v + pad for v in hi))
+        return ctx.level_set(plain, self.level_set_box(ctx))
 
 
 GLSL_SIN_COS = """

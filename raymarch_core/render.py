@@ -30,7 +30,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from math import inf
 
-from . import escape
+from . import along, escape
 from .camera import View, make_view, sub_pixels
 from .compile import compile_distance, compile_material, scene_root, used_materials
 from .light import (
@@ -46,7 +46,7 @@ from .light import (
     surface_offset,
 )
 from .march import HIT, march, march_enhanced, march_relaxed
-from .nodes import SDF
+from .nodes import SDF, Node
 from .reflect import follow_mirrors, reflect
 from .scene import Scene
 from .vec import Vec3, length, sub
@@ -107,9 +107,30 @@ class Parts:
     follow_mirrors: Callable | None = None
     """None: reflect.follow_mirrors with ``reflect`` above; else f(origin, d, t, march, surface,
     max_bounces, background) with march(o, d, path) -> (t, hit)."""
+    plane_steps: bool = True
+    """Step along the top-level half-spaces (along.py) where the lesson's march and shadows
+    run; False: the lesson's loops themselves (``lesson --check`` draws with them)."""
+    compile: Callable[[Node | None], SDF] = compile_distance
+    """How the pieces of along.py's split are compiled (checks/cost.py counts them)."""
+    shadow_along: Callable = along.shadow_along
 
 
 REFERENCE = Parts()
+
+
+def along_stepper(scene: Scene, parts: Parts) -> Callable[[Vec3], along.Stepper] | None:
+    """direction -> the scene's along.stepper, where render steps along its half-spaces: with
+    the lesson's plain march and shadows, and not for the "steps" shading."""
+    if not parts.plane_steps or (parts.sdf is not None and parts.compile is compile_distance):
+        return None  # a learner's loops, or an SDF given whole
+    if not along.applies(scene.render):
+        return None
+    pieces = along.split(scene)
+    if pieces is None:
+        return None
+    rest = parts.compile(pieces.rest)
+    planes = [(parts.compile(node), n) for node, n in pieces.planes]
+    return lambda d: along.stepper(rest, planes, d)
 
 
 def ray_marcher(scene: Scene, sdf: SDF, parts: Parts = REFERENCE) -> Callable[[Vec3, Vec3, float], tuple]:
@@ -117,6 +138,10 @@ def ray_marcher(scene: Scene, sdf: SDF, parts: Parts = REFERENCE) -> Callable[[V
     lesson's march (as far as ``reach``), or march_relaxed for over-relaxation or a relative
     epsilon (a miss once a checked sample's sphere reaches ``reach``)."""
     r = scene.render
+    steps_along = along_stepper(scene, parts) if parts.march is march else None
+    if steps_along is not None:
+        return lambda o, d, before, reach=r.max_distance: along.march_along(
+            steps_along(d), o, d, r.max_steps, r.epsilon, reach)
     if parts.march is not march or (r.relaxation == 1.0 and not r.relative_epsilon and not r.enhanced_step):
         step = parts.march
         return lambda o, d, before, reach=r.max_distance: step(sdf, o, d, r.max_steps, r.epsilon, reach)
@@ -232,7 +257,13 @@ def _shadow(scene: Scene, sdf: SDF, parts: Parts) -> Callable:
     if not scene.lights or r.shadows == "none":
         return no_shadow
     k = r.soft_shadow_k if r.shadows == "soft" else None
-    if r.relaxation != 1.0 and parts.relaxed_shadow is not None:
+    steps_along = along_stepper(scene, parts)
+    if steps_along is not None:
+        shadow_along = parts.shadow_along
+
+        def shadow(p, n, l, t_max, delta):
+            return shadow_along(steps_along(l), p, n, l, t_max, delta, r.max_steps, k)
+    elif r.relaxation != 1.0 and parts.relaxed_shadow is not None:
         relaxed, omega = parts.relaxed_shadow, r.relaxation
 
         def shadow(p, n, l, t_max, delta):

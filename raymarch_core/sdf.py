@@ -69,7 +69,7 @@ real sd_sphere(vec3r p, vec3r c, real r) {
 
     def mesh(self, ctx, children=()):
         """A geodesic sphere whose segments keep it within the tolerance."""
-        segments = ctx.segments(self.radius, multiple=4)
+        segments = ctx.sphere_segments(self.radius)
         return ctx.m3d.Manifold.sphere(self.radius, segments).translate(self.center)
 
 
@@ -321,6 +321,7 @@ real sd_torus_implicit(vec3r q, real r1, real r2) {
         """A circle of radius r2 at distance r1, revolved about the axis (the same surface
         for both formulas)."""
         m3d = ctx.m3d
-        tube = m3d.CrossSection.circle(self.minor_radius, ctx.segments(self.minor_radius))
-        ring = tube.translate((self.major_radius, 0.0)).revolve(ctx.segments(self.major_radius + self.minor_radius))
+        outer = self.major_radius + self.minor_radius
+        tube = m3d.CrossSection.circle(self.minor_radius, ctx.segments(2.0 * self.minor_radius))  # half each
+        ring = tube.translate((self.major_radius, 0.0)).revolve(ctx.segments(2.0 * outer))
         return ring.transform(axes.matrix(self.axis)).translate(self.center)

@@ -110,7 +110,7 @@ real sd_capsule(vec3r p, vec3r a, vec3r ba, real inv_ba2, real r) {
     def mesh(self, ctx, children=()):
         """Its outline, two quarter circles joined by the side, revolved about the segment (every
         vertex on the surface), then turned from z to b - a."""
-        m3d, r, n = ctx.m3d, self.radius, ctx.segments(self.radius, multiple=4)
+        m3d, r, n = ctx.m3d, self.radius, ctx.segments(2.0 * self.radius, multiple=4)  # half each
         axis = tuple(q - p for p, q in zip(self.a, self.b, strict=True))
         length = sqrt(sum(v * v for v in axis))
         quarter = [0.5 * pi * k / (n // 4) for k in range(n // 4 + 1)]
@@ -349,7 +349,7 @@ real sd_rounded_box(vec3r p, vec3r c, vec3r b, real r) {  // b: the half size le
 
     def mesh(self, ctx, children=()):
         """The convex hull of a ball of radius r at each corner of the shrunk box."""
-        m3d, segments = ctx.m3d, ctx.segments(self.radius, multiple=4)
+        m3d, segments = ctx.m3d, ctx.sphere_segments(self.radius)
         inner = [h - self.radius for h in self.half_size]
         corners = [tuple(c + s * h for c, s, h in zip(self.center, signs, inner, strict=True))
                    for signs in ((sx, sy, sz) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1))]
@@ -421,7 +421,7 @@ real sd_ellipsoid(vec3r p, vec3r c, vec3r inverse_radii, real smallest) {
 
     def mesh(self, ctx, children=()):
         """The unit sphere, stretched by the radii (its segments chosen for the largest)."""
-        sphere = ctx.m3d.Manifold.sphere(1.0, ctx.segments(max(self.radii), multiple=4))
+        sphere = ctx.m3d.Manifold.sphere(1.0, ctx.sphere_segments(max(self.radii)))
         return sphere.scale(self.radii).translate(self.center)
 
 

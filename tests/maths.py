@@ -15,11 +15,13 @@ import numpy as np
 
 from raymarch_core.compile import compile_distance
 from raymarch_core.cull import placed_box
-from raymarch_core.engines.mesh import MeshContext, build
+from raymarch_core.engines.mesh import GRID_PER_TOLERANCE, MeshContext, build
 from raymarch_core.nodes import Node
 
 TOLERANCE = 2e-3
 """The mesh's tolerance (absolute) for the zero-set sample."""
+LEVEL_SET_TOLERANCE = 5e-3
+"""The tolerance whose grid the level sets are sampled on (CoarseLevelSets)."""
 SPACING = 0.02
 """The largest gap between the sample's points on a face."""
 CLEAR = 0.15
@@ -28,6 +30,19 @@ SPACING^2 / (4 CLEAR) of distance there."""
 SAME = 1e-3
 """An exact distance's allowed difference from the sample's, beyond the sample's own error
 off the surface: the gap between its points (at most SPACING^2 / (4 CLEAR) there)."""
+
+
+class CoarseLevelSets(MeshContext):
+    """Level sets on the grid of LEVEL_SET_TOLERANCE (0.02 apart), whatever the tolerance: their
+    zero set is as true (a level set's vertices are on it), in far fewer triangles to check."""
+
+    def grid_edge(self, bounds):
+        return GRID_PER_TOLERANCE * max(self.tolerance, LEVEL_SET_TOLERANCE)
+
+
+def meshed(node: Node, tolerance: float):
+    """The node's mesh at ``tolerance`` (absolute), its level sets coarser (CoarseLevelSets)."""
+    return build(node, CoarseLevelSets(manifold3d, tolerance, 10.0, (0.0, 0.0, 0.0), 1.0))
 
 
 def declared_exact(node: Node) -> bool:
@@ -42,7 +57,7 @@ def zero_set(node: Node) -> tuple[np.ndarray, float]:
     """Points on the node's zero set (the mesh's vertices, and a grid over each face at most
     SPACING apart), and how far they may lie from it: the worst |SDF| over them (twice that
     for a bound, whose value may understate the distance)."""
-    solid = build(node, MeshContext(manifold3d, TOLERANCE, 10.0, (0.0, 0.0, 0.0), 1.0))
+    solid = meshed(node, TOLERANCE)
     mesh = solid.to_mesh()
     verts = np.asarray(mesh.vert_properties[:, :3], dtype=float)
     parts = [verts]
@@ -124,7 +139,7 @@ def check_volume(node: Node) -> None:
     v = node.volume()
     if v is None:
         return
-    solid = build(node, MeshContext(manifold3d, 2e-4, 10.0, (0.0, 0.0, 0.0), 1.0))
+    solid = meshed(node, 2e-4)
     expected = v * node.scale ** 3
     assert abs(solid.volume() - expected) <= 3e-3 * expected, (
         f"{node.type_name}: the mesh holds {solid.volume():.5f}, the closed form says {expected:.5f}")

@@ -166,7 +166,9 @@ def test_the_mesh_refuses_nested_repeats_before_building_any(tmp_path):
     started = time.monotonic()
     result = cli("mesh", str(scene), "-o", str(tmp_path / "x.glb"), timeout=60)
     error = refused(result)
-    assert "objects[0].children[0].children[0].children[0]: a repeat would need 15,625 copies" in error, error
+    # the round samples its own box: the repeats below it are never meshed, and its grid, for a
+    # box that holds 15,625 copies, is what is too large
+    assert "objects[0]: its level set at this tolerance needs a grid of" in error, error
     assert time.monotonic() - started < 10 and not (tmp_path / "x.glb").exists()
 
 
@@ -176,7 +178,7 @@ def test_a_level_set_past_the_grid_limit_names_the_tolerance_that_fits_and_that_
     result = cli("mesh", scene, "-o", str(tmp_path / "x.stl"), env=env)
     error = one_clean_error(result)
     assert "objects[0]" in error and "RAYMARCH_MAX_MESH_GRID" in error, error
-    fits = error.split("a --tolerance of at least ")[1].split()[0]
+    fits = error.split("the finest --tolerance that fits is ")[1].split()[0].rstrip(";.")
     assert not (tmp_path / "x.stl").exists()
     result = cli("mesh", scene, "-o", str(tmp_path / "x.stl"), "--tolerance", fits, env=env)
     assert result.returncode == 0, result.stderr
@@ -187,4 +189,5 @@ def test_a_level_set_past_the_work_budget_is_refused_with_its_key_path(tmp_path)
     result = cli("mesh", scene, "-o", str(tmp_path / "x.stl"), "--tolerance", "1e-2",
                  env={"RAYMARCH_MAX_EVALUATIONS": "1000"})
     error = one_clean_error(result)
-    assert "objects[0].children[0]: its level set may take" in error and "RAYMARCH_MAX_EVALUATIONS" in error, error
+    # the smooth difference samples its own box: its smooth union's mesh is never built
+    assert "objects[0]: its level set may take" in error and "RAYMARCH_MAX_EVALUATIONS" in error, error

@@ -18,7 +18,9 @@ def test_both_engines_count_the_same_evaluations(path):
     ours, theirs = reference_costs(scene), gl_costs(scene)
     for k, phase in enumerate(PHASES):
         same = float((ours[..., k] == theirs[..., k]).mean())
-        assert same >= 0.98, f"{phase}: {same:.3f} of the pixels agree"  # float32 steps differ at a few edges
+        # float32 steps differ at a few edges; and a ray that lands on a floor (along.py) lands on y = 0, where
+        # the boxes of the objects standing on it begin: whether a box is nearer is then a rounding apart
+        assert same >= 0.97, f"{phase}: {same:.3f} of the pixels agree"
         assert abs(ours[..., k].mean() - theirs[..., k].mean()) <= 0.02 * max(1.0, ours[..., k].mean()), phase
     assert ours[..., 0].min() >= 1  # every primary ray evaluates at least once
 

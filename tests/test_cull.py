@@ -23,6 +23,8 @@ NODES = registry_nodes()
 
 def unculled(node):
     """The node's distance with every union folded plainly (Operator.distance), as before cull.py."""
+    if node is None:
+        return compile_distance(None)
     children = tuple(unculled(child) for child in node.children)
     f = Operator.distance(node, children) if isinstance(node, Union) else node.distance(children)
     return transformed(node, f)
@@ -69,7 +71,7 @@ def test_culling_gives_the_same_hits_and_picture(path):
 
     scene = load_scene(path).with_render(width=24, height=18)
     culled = render(scene, workers=1)
-    plain = render(scene, parts=Parts(sdf=unculled(scene_root(scene))))
+    plain = render(scene, parts=Parts(sdf=unculled(scene_root(scene)), compile=unculled))  # along.py's pieces too
     assert list(culled.data) == list(plain.data)
 
 

@@ -16,7 +16,7 @@ from learner import functions, solution
 
 from raymarch_core.cli import main
 from raymarch_core.course.exercises import EXERCISES
-from raymarch_core.course.lessons import LESSONS, ExerciseError, load_exercise
+from raymarch_core.course.lessons import LESSONS, LESSONS_OWN, ExerciseError, load_exercise
 from raymarch_core.course.mine import MARKER, assemble, assembled, is_stub
 from raymarch_core.course.panel import differing
 from raymarch_core.render import render
@@ -90,7 +90,7 @@ def test_a_complete_mymarcher_passes_lessons_5_and_6_and_renders_every_lesson_sc
         scene = load_scene(path).with_render(width=40, height=30)
         made = assemble(module, scene)
         assert "march" in made.yours and "pixel_ray" in made.yours
-        over = int(differing(render(scene, workers=1), render(scene, parts=made.parts)).sum())
+        over = int(differing(render(scene, parts=LESSONS_OWN), render(scene, parts=made.parts)).sum())
         assert over == 0, (path.stem, over)
     with_mirrors = assemble(module, load_scene(ROOT / "scenes" / "lesson4" / "mirrors.toml"))
     assert {"follow_mirrors", "reflect", "hard_shadow", "blinn_phong"} <= set(with_mirrors.yours)

@@ -224,7 +224,7 @@ def test_an_infinite_repeats_mesh_holds_the_cells_in_reach_up_to_a_stated_limit(
 
     text = (REPEAT_HEAD + '[render]\nmax_distance = {far}\n[[objects]]\ntype = "repeat"\nperiod = [1.5, 0, 1.5]\n'
             '[[objects.children]]\ntype = "sphere"\ncenter = [0, 0, 0]\nradius = 0.3\n')
-    near = build_scene(loads_scene(text.format(far=4.0)), manifold3d)[0]
+    near = build_scene(loads_scene(text.format(far=4.0)), manifold3d, 1e-4)[0]
     reach = 4.0 + math.dist((0.0, 1.0, 5.0), (0.0, 0.0, 0.0))
     cells = 2 * int(reach / 1.5) + 1
     assert near.volume() == pytest.approx(cells * cells * 4 / 3 * math.pi * 0.3 ** 3, rel=0.01)

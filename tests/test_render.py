@@ -119,11 +119,15 @@ def count_sdf_calls(monkeypatch):
     return calls
 
 
+OWN_LOOPS = render_module.Parts(plane_steps=False)
+"""The lessons' own loops: one call of the scene's SDF a step (along.py's step calls its pieces)."""
+
+
 @pytest.mark.parametrize("shading,per_hit", [("mask", 0), ("depth", 0), ("steps", 0), ("flat", 0),
                                              ("normals", 6)])
 def test_debug_shadings_do_only_their_own_work(monkeypatch, shading, per_hit):
     calls = count_sdf_calls(monkeypatch)
-    frame = render(floor_scene(shading=shading, extra=BALL), workers=1)
+    frame = render(floor_scene(shading=shading, extra=BALL), parts=OWN_LOOPS)
     steps = sum(frame.channel("steps"))
     hits = sum(frame.channel("A"))
     assert calls[0] == steps + per_hit * hits
@@ -131,10 +135,10 @@ def test_debug_shadings_do_only_their_own_work(monkeypatch, shading, per_hit):
 
 def test_lit_without_shadows_marches_no_shadow_rays(monkeypatch):
     calls = count_sdf_calls(monkeypatch)
-    frame = render(floor_scene(shadows="none", extra=BALL), workers=1)
+    frame = render(floor_scene(shadows="none", extra=BALL), parts=OWN_LOOPS)
     assert calls[0] == sum(frame.channel("steps")) + 6 * sum(frame.channel("A"))
     calls[0] = 0
-    render(floor_scene(shadows="hard", extra=BALL), workers=1)
+    render(floor_scene(shadows="hard", extra=BALL), parts=OWN_LOOPS)
     assert calls[0] > sum(frame.channel("steps")) + 6 * sum(frame.channel("A"))
 
 

@@ -17,7 +17,7 @@ from raymarch_core.checks.study import pareto
 from raymarch_core.cli import main
 from raymarch_core.compile import compile_distance
 from raymarch_core.march import HIT, march, march_relaxed
-from raymarch_core.render import render
+from raymarch_core.render import Parts, render
 from raymarch_core.scene import load_scene
 from raymarch_core.sdf import Plane, Sphere
 
@@ -109,7 +109,7 @@ def test_relaxation_on_a_lesson_scene_keeps_the_image_and_saves_steps():
     from raymarch_core.checks.compare import compare_frames
 
     scene = load_scene(SCENES / "lesson3" / "shadows.toml").with_render(width=48, height=36)
-    plain = render(scene, workers=1)
+    plain = render(scene, parts=Parts(plane_steps=False))  # the lesson's loop (along.py's step saves more)
     relaxed = render(scene.with_render(relaxation=1.4), workers=1)
     assert statistics.mean(relaxed.channel("steps")) < 0.9 * statistics.mean(plain.channel("steps"))
     comparison, _ = compare_frames(plain, relaxed)

@@ -25,7 +25,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from .. import escape
+from .. import along, escape
 from ..compile import scene_root
 from ..csg import box_distance
 from ..cull import GLSL_BOUND
@@ -109,6 +109,8 @@ def reference_costs(scene: Scene, relaxed_shadows: bool = True) -> np.ndarray:
         return escaped_then_marched
 
     parts = Parts(sdf=counted_distance(scene_root(scene), counter),
+                  compile=lambda node: counted_distance(node, counter),
+                  shadow_along=shadow_ray(along.shadow_along),
                   estimate_normal=phase(1, light.estimate_normal), hard_shadow=shadow_ray(light.hard_shadow),
                   soft_shadow=shadow_ray(light.soft_shadow),
                   relaxed_shadow=shadow_ray(light.relaxed_shadow) if relaxed_shadows else None,

@@ -185,10 +185,14 @@ def check_scenes(lesson: Lesson, size: tuple[int, int]) -> list[Scene]:
             for name in lesson.check]
 
 
+LESSONS_OWN = Parts(plane_steps=False)
+"""The reference drawn with the lessons' own loops, as a learner's picture is (render.Parts.plane_steps)."""
+
+
 def check_picture(scenes: list[Scene], size: tuple[int, int], parts: Callable[[Scene], Parts] | None = None):
     """The check scenes rendered (with ``parts(scene)``, or the reference's) into one frame
     of ``size``: one scene fills it, more sit in a 2 x 2 grid (mosaic), the rest black."""
-    frames = [render(scene, workers=1) if parts is None else render(scene, parts=parts(scene), fork=True)
+    frames = [render(scene, parts=LESSONS_OWN) if parts is None else render(scene, parts=parts(scene), fork=True)
               for scene in scenes]
     return frames[0] if len(frames) == 1 else mosaic(frames, size)
 

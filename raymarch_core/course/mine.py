@@ -154,7 +154,7 @@ def assemble(module: ModuleType, scene: Scene, upto: int = 6, leave_out: frozens
     if mine("follow_mirrors"):
         bounces = mine("follow_mirrors")
         parts["follow_mirrors"] = lambda *args: vector(bounces(*args), "follow_mirrors")
-    return Assembly(Parts(**parts), yours, project)
+    return Assembly(Parts(**parts, plane_steps=False), yours, project)  # the lessons' own loops
 
 
 def is_stub(f: Callable) -> bool:

@@ -25,7 +25,7 @@ GL_ARB_gpu_shader_fp64) and double literals, for verification against float64.
 
 from __future__ import annotations
 
-from ... import escape
+from ... import along, escape
 from ...compile import scene_root, used_materials
 from ...scene import Scene
 from .templates import (
@@ -77,6 +77,7 @@ class Generator:
         self.lit = Literals(self.double)
         self.root = scene_root(scene)
         self.tree = TreeWriter(scene, self.lit)
+        self.split = along.split(scene)
 
     @staticmethod
     def uniforms(scene: Scene) -> dict:
@@ -128,7 +129,27 @@ class Generator:
         r = self.scene.render
         if r.enhanced_step:
             return MARCH_ENHANCED
-        return MARCH_RELAXED if r.relaxation != 1.0 else MARCH
+        return MARCH_RELAXED if r.relaxation != 1.0 else self.along_or(MARCH, "d")
+
+    @property
+    def steps_along(self) -> bool:
+        """Whether the march and shadows step along the top-level half-spaces (along.py)."""
+        return along.applies(self.scene.render) and self.split is not None
+
+    def along_or(self, template: str, ray: str) -> str:
+        """The plain loop ``template``, or its along.py form where the scene takes it."""
+        return self.when_along(along.glsl_loop(template, ray), template)
+
+    def when_along(self, text: str, otherwise: str = "") -> str:
+        """``text`` where the scene steps along its half-spaces, else ``otherwise``."""
+        return text if self.steps_along else otherwise
+
+    def along_parts(self) -> str:
+        """along_sdf (with the rest's union, a function of its own), or nothing."""
+        if not self.steps_along:
+            return ""
+        rest = None if self.split.rest is None else self.tree.node_function(self.split.rest)
+        return along.glsl(rest, [(self.tree.node_function(node), n) for node, n in self.split.planes], self.lit)
 
     def shadow_parts(self) -> list[str]:
         if not self.has_shadows:
@@ -137,7 +158,7 @@ class Generator:
         if self.scene.render.relaxation != 1.0:
             parts = [RELAXED_HARD_SHADOW if hard else RELAXED_SOFT_SHADOW]
         else:
-            parts = [HARD_SHADOW if hard else SOFT_SHADOW]
+            parts = [self.along_or(HARD_SHADOW if hard else SOFT_SHADOW, "l")]
         way_out = escape.plan(self.scene)
         if way_out is not None:
             parts.append(escape.glsl(way_out, self.scene.render.shadows == "soft", self.lit))
@@ -161,12 +182,17 @@ class Generator:
         parts += self.tree.helpers()
         sdf = self.tree.scene_sdf(self.root)
         distance_functions = len(self.tree.functions)
+        steps_along = self.along_parts()
+        along_functions = self.tree.functions[distance_functions:]
+        del self.tree.functions[distance_functions:]
         material = self.tree.scene_material(self.root) if self.needs("material") else ""
         parts += self.tree.functions[:distance_functions]
         parts.append(sdf)
         if material:
             parts.append(self.when("material", "".join(self.tree.functions[distance_functions:])
                                    + self.material_constants() + material))
+        if steps_along:
+            parts.append(self.when_along("".join(along_functions) + steps_along))
         parts += [self.camera(), *self.march_parts()]
         if self.needs("normal"):
             parts.append(self.when("normal", NORMAL))

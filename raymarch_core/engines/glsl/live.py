@@ -149,13 +149,26 @@ class LiveGenerator(Generator):
     def march(self) -> str:
         if self.scene.render.enhanced_step:  # the scene's own choice: a page does not switch it
             return MARCH_ENHANCED
-        return guard("defined(RELAXED)", MARCH_RELAXED, MARCH)
+        return guard("defined(RELAXED)", MARCH_RELAXED, self.along_or(MARCH, "d"))
+
+    @property
+    def steps_along(self) -> bool:
+        """Whether some setting of the page steps along the half-spaces (``when_along`` says which)."""
+        r = self.scene.render
+        return self.split is not None and not (r.enhanced_step or r.relative_epsilon)
+
+    def when_along(self, text: str, otherwise: str = "") -> str:
+        if not self.steps_along:
+            return otherwise
+        return guard("defined(RELAXED) || defined(SHADING_STEPS)", otherwise, text)
 
     def shadow_parts(self) -> list[str]:
         if not self.has_shadows:
             return []
-        parts = [guard("defined(SHADOWS_HARD)", guard("defined(RELAXED)", RELAXED_HARD_SHADOW, HARD_SHADOW)),
-                 guard("defined(SHADOWS_SOFT)", guard("defined(RELAXED)", RELAXED_SOFT_SHADOW, SOFT_SHADOW))]
+        parts = [guard("defined(SHADOWS_HARD)", guard("defined(RELAXED)", RELAXED_HARD_SHADOW,
+                                                      self.along_or(HARD_SHADOW, "l"))),
+                 guard("defined(SHADOWS_SOFT)", guard("defined(RELAXED)", RELAXED_SOFT_SHADOW,
+                                                      self.along_or(SOFT_SHADOW, "l")))]
         way_out = escape.plan(self.scene)
         if way_out is not None:
             parts.append(f"#if defined(SHADOWS_SOFT)\n{escape.glsl(way_out, True, self.lit)}"
