@@ -115,10 +115,11 @@ def import_scene(path: str | Path, bl_scene=None, booleans: str = "MANIFOLD3D",
 
 
 def build_into(sc, source: str, bl_scene, options: Options, made: Made, manifold3d):
-    ctx = mesh.context_for(sc, manifold3d, options.tolerance)
+    ctx = mesh.context_for(sc, manifold3d, options.tolerance, batch=False)  # pure Python: no numpy, no gl
     for k, node in enumerate(sc.objects):  # what no mesh can hold, refused before any is built
         mesh.check_tree(node, ctx, f"{sc.source}: objects[{k}]")
-    solids = mesh.build_scene(sc, manifold3d, options.tolerance) if options.booleans == "MANIFOLD3D" else None
+    solids = (mesh.build_scene(sc, manifold3d, options.tolerance, batch=False) if options.booleans == "MANIFOLD3D"
+              else None)
     collection = made.add(bpy.data.collections.new(f"raymarch {Path(source).stem}"))
     collection[SOURCE] = source
     bl_scene.collection.children.link(collection)
@@ -294,7 +295,8 @@ def boolean_modifier_build(node, chain: list, name: str, ctx, collection, made: 
         for outer in reversed(chain):
             solid = mesh.placed(outer, solid)
         return object_from_manifold(name, solid, collection, made)
-    parts = [boolean_modifier_build(child, [*chain, node], f"{name}.{k}", ctx, collection, made, solver,
+    below = mesh.children_context(node, ctx)  # a boolean's sides at half the tolerance, as mesh.build
+    parts = [boolean_modifier_build(child, [*chain, node], f"{name}.{k}", below, collection, made, solver,
                                     f"{where}.children[{k}]")
              for k, child in enumerate(node.children)]
     base = parts[0]

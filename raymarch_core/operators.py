@@ -75,13 +75,43 @@ class Unary(Node):
     MESHED_BY_LEVEL_SET: ClassVar[bool] = False
     """Whether the mesh face is ``level_set_mesh``: its grid is then checked before any mesh."""
 
+    def thinnest(self) -> tuple | None:
+        """(key, width[, what]): a wall (or a ``what``, the child) of that width that a grid
+        coarser than it would lose; None: nothing thinner than the child."""
+        return None
+
     def check_mesh(self, ctx) -> None:
         from .cull import own_box
 
         box = own_box(self) if self.MESHED_BY_LEVEL_SET else None
-        if box is not None:  # a grid past the limit is refused before any mesh is built
+        if box is not None:  # a wall too thin, or a grid past the limit: before any mesh is built
             margin = ctx.margin()
-            ctx.check_level_set(self, tuple(v - margin for v in box[0]) + tuple(v + margin for v in box[1]))
+            bounds = tuple(v - margin for v in box[0]) + tuple(v + margin for v in box[1])
+            thinnest = self.thinnest()
+            self.check_thin(ctx, bounds, thinnest)
+            if thinnest is not None and thinnest[1] < ctx.finest_edge(bounds):
+                from .limits import MESH_GRID
+
+                key, wall, *what = thinnest
+                raise MeshError(f"its {key} stretches a {what[0] if what else 'wall'} {wall:.3g} across over a box "
+                                f"{max(bounds[k + 3] - bounds[k] for k in range(3)):.3g} wide: a level-set grid fine "
+                                f"enough for it would need more than {MESH_GRID.advice()} (the marcher draws it as it "
+                                f"is; the mesh needs a smaller {key})")
+            ctx.check_level_set(self, bounds)
+
+    def check_thin(self, ctx, bounds: tuple[float, ...], thinnest: tuple | None) -> None:
+        """Refuse a wall (or child) thinner than the level set's grid: the grid would miss it (an
+        empty mesh, or manifold3d's crash)."""
+        edge = ctx.grid_edge(bounds)
+        if thinnest is not None and thinnest[1] < edge:
+            key, wall, *what = thinnest
+            if what:  # the child itself, small against what the key makes of it
+                problem = f"its {key} stretches a {what[0]} {wall:.3g} across"
+            else:
+                problem = f"its {key} makes a wall {wall:.3g} thick"
+            raise MeshError(f"{problem}, thinner than the mesh's level-set grid ({edge:.3g} here: 4 x the "
+                            "tolerance), which would lose it (the marcher draws it as it is; the mesh needs a finer "
+                            f"--tolerance, a smaller {key} or a larger {what[0] if what else 'wall'})")
 
     def level_set_mesh(self, ctx, children: list, pad: float, thinnest: tuple | None = None):
         """A mesh of the zero set, sampled in the node's own ``bounds`` box (which holds the whole
@@ -97,16 +127,7 @@ class Unary(Node):
             box = tuple(v - pad for v in lo), tuple(v + pad for v in hi)
         margin = ctx.margin()
         bounds = tuple(v - margin for v in box[0]) + tuple(v + margin for v in box[1])
-        edge = ctx.grid_edge(bounds)
-        if thinnest is not None and thinnest[1] < edge:
-            key, wall, *what = thinnest
-            if what:  # the child itself, small against what the key makes of it
-                problem = f"its {key} stretches a {what[0]} {wall:.3g} across"
-            else:
-                problem = f"its {key} makes a wall {wall:.3g} thick"
-            raise MeshError(f"{problem}, thinner than the mesh's level-set grid ({edge:.3g} here: 4 x the "
-                            "tolerance), which would lose it (the marcher draws it as it is; the mesh needs a finer "
-                            f"--tolerance, a smaller {key} or a larger {what[0] if what else 'wall'})")
+        self.check_thin(ctx, bounds, thinnest)
         plain = replace(self, scale=1.0, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0))
         return ctx.level_set(plain, bounds)
 
@@ -230,7 +251,10 @@ class Onion(Unary):
         return own_box(self) is None
 
     def mesh(self, ctx, children: list):
-        return self.level_set_mesh(ctx, children, self.thickness, thinnest=("thickness", 2.0 * self.thickness))
+        return self.level_set_mesh(ctx, children, self.thickness, thinnest=self.thinnest())
+
+    def thinnest(self) -> tuple:
+        return ("thickness", 2.0 * self.thickness)
 
 
 # --- on the point ------------------------------------------------------------------------
@@ -340,6 +364,15 @@ class Elongate(Unary):
         box = children[0].bounding_box()
         across = min(box[3] - box[0], box[4] - box[1], box[5] - box[2])
         return self.level_set_mesh(ctx, children, max(self.h), thinnest=("h", across, "child"))
+
+    def thinnest(self) -> tuple | None:
+        """The child across its narrowest side (its box: its mesh is not built yet)."""
+        from .cull import placed_box
+
+        box = placed_box(self.children[0])[0]
+        if box is None:
+            return None
+        return ("h", min(box[1][k] - box[0][k] for k in range(3)), "child")
 
 
 

@@ -130,14 +130,21 @@ class MeshContext:
             low, high = (middle, high) if points(middle) > most else (low, middle)
         return high / GRID_PER_TOLERANCE / self.reach * (1.0 + 1e-9)
 
+    def finest_edge(self, bounds: tuple[float, ...]) -> float:
+        """The grid spacing at the finest tolerance that fits this box within limits.MESH_GRID."""
+        return GRID_PER_TOLERANCE * self.finest_fitting(bounds, MESH_GRID.value) * self.reach
+
     def level_set(self, node: Node, bounds: tuple[float, ...]):
         """A mesh of an SDF's zero set (manifold's level_set counts positive as inside)."""
         self.check_level_set(node, bounds)
         edge = self.grid_edge(bounds)
         if self.batch is None:
-            from .levelset import available
-
-            self.batch = available()
+            try:
+                from .levelset import available
+            except ImportError:  # the Blender add-on ships without it (tools/build_extension.py)
+                self.batch = False
+            else:
+                self.batch = available()
         if self.batch:
             from .levelset import level_set
 
