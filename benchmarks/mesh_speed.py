@@ -119,7 +119,7 @@ def main() -> None:
     import manifold3d
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tolerance", type=float, nargs="+", default=[mesh.DEFAULT_TOLERANCE, 4e-4])
+    parser.add_argument("--tolerance", type=float, nargs="+", default=[mesh.DEFAULT_TOLERANCE, 2e-3])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--markdown")
     args = parser.parse_args()
