@@ -71,3 +71,16 @@ def test_the_grid_is_manifold3d_s():
     lo, step, counts = levelset.grid_of((0.0, -1.0, 2.0, 1.0, 1.0, 2.5), 0.3)
     assert counts == (4, 7, 2)
     assert [lo[k] + step[k] * (counts[k] - 1) for k in range(3)] == pytest.approx([1.0, 1.0, 2.5])
+
+
+def test_a_forked_worker_takes_the_pure_path():
+    """A fork of a process with a gl context cannot draw with it (llvmpipe's threads stay behind):
+    a mesh built there must not try, or it waits for ever."""
+    import os
+
+    assert levelset.available()  # the context is open in this process
+    pid = os.fork()
+    if pid == 0:  # the copy
+        os._exit(0 if not levelset.available() else 1)
+    _, status = os.waitpid(pid, 0)
+    assert os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0

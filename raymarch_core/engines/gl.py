@@ -9,6 +9,7 @@ Z + steps.  Programs are cached by their source.
 
 from __future__ import annotations
 
+import os
 import re
 import time
 from array import array
@@ -51,8 +52,18 @@ class ShaderError(RuntimeError):
     """The driver refused the generated shader; the message shows the source around the error."""
 
 
+def forked_from_a_context() -> bool:
+    """Whether this process is a fork of one that opened the headless context: the copy's
+    context has none of llvmpipe's threads, and drawing with it waits for them for ever."""
+    return context.cache_info().currsize > 0 and _opened_in[0] != os.getpid()
+
+
+_opened_in = [0]
+
+
 @lru_cache(maxsize=1)
 def context():
+    _opened_in[0] = os.getpid()
     try:
         import moderngl
     except ImportError as err:

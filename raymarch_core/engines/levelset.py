@@ -69,13 +69,16 @@ void main() {
 """
 
 
-@lru_cache(maxsize=1)
 def available() -> bool:
-    """Whether this path can run here: numpy, moderngl and an OpenGL context (Mesa's will do)."""
+    """Whether this path can run here: numpy, moderngl and an OpenGL context (Mesa's will do),
+    in a process that is not a fork of one with a context (gl.forked_from_a_context: a
+    worker forked to build meshes takes the pure-Python path)."""
     if np is None or importlib.util.find_spec("moderngl") is None:
         return False
-    from .gl import GLUnavailableError, context
+    from .gl import GLUnavailableError, context, forked_from_a_context
 
+    if forked_from_a_context():
+        return False
     try:
         context()
     except GLUnavailableError:
