@@ -16,7 +16,7 @@ from raymarch_core.engines.glsl import generate
 from raymarch_core.march import HIT, march
 from raymarch_core.paths import SCENES
 from raymarch_core.render import REFERENCE, Parts, along_stepper, render, view_of
-from raymarch_core.scene import load_scene
+from raymarch_core.scene import load_scene, loads_scene
 
 FLOOR_AND_BALLS = """format = 1
 [camera]
@@ -43,13 +43,7 @@ rotate = [0.0, 30.0, 0.0]
 
 
 def parse_scene(text: str, name: str):
-    import tempfile
-    from pathlib import Path
-
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / name
-        path.write_text(text)
-        return load_scene(path)
+    return loads_scene(text, name)
 
 
 def floor_scene(**render_settings):

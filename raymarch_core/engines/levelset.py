@@ -251,11 +251,6 @@ def _corner(index: np.ndarray, shape, lo, step) -> np.ndarray:
     return lo + np.stack([i, j, k], axis=1) * step
 
 
-def _positions(pairs, t, shape, lo, step) -> np.ndarray:
-    a, b = _corner(pairs[:, 0], shape, lo, step), _corner(pairs[:, 1], shape, lo, step)
-    return a + t[:, None] * (b - a)
-
-
 def _end_values(values: np.ndarray, pairs: np.ndarray, shape) -> tuple[np.ndarray, np.ndarray]:
     """The grid's values at each edge's two ends (flat indices into the padded grid)."""
     top = float(np.abs(values).max()) + 1.0
