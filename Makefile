@@ -53,15 +53,17 @@ $(STAMP313): pyproject.toml $(LOCK)
 
 blender-env: $(BLENDER_STAMP)
 
+# Python 3.11 with venv only: a zip needs no display, no GL, no browser (make test installs those).
 $(BLENDER_STAMP): pyproject.toml $(BLENDER_LOCK)
-	@tools/install-system.sh $(PYTHON)
+	@tools/install-system.sh $(PYTHON) --base
 	$(PYTHON) -m venv $(BLENDER_VENV)
 	$(BLENDER_VENV)/bin/python -m pip install --quiet -c $(BLENDER_LOCK) --upgrade pip
 	$(BLENDER_VENV)/bin/python -m pip install --quiet -c $(BLENDER_LOCK) -e ".[blender]" pytest pytest-xdist
 	@touch $@
 
-extension: $(STAMP) $(BLENDER_STAMP)
-	$(BIN)/python tools/build_extension.py --platforms $(PLATFORMS)
+# Only the Blender environment: Blender's own tool ships in its bpy wheel.
+extension: $(BLENDER_STAMP)
+	$(BLENDER_VENV)/bin/python tools/build_extension.py --platforms $(PLATFORMS)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/reference_speed.py

@@ -29,16 +29,33 @@ What maps to what (Blender is Z-up; the scene is Y-up):
 * **Colour.** The view transform is Standard, the look None, exposure 0, so the
   rendered pixel values compare with the marcher's sRGB PNGs.
 
-The file's own settings are changed only as asked: ``set_resolution``, ``set_world``,
-``set_colour_management`` and ``set_camera`` (all True by default) can each be turned off.
-Importing a scene again replaces its previous import (the collection that came from the
-same file) instead of adding a second copy.
+Where it goes, and what it changes (docs/BLENDER.md has the table):
+
+* **A scene of its own.** With ``into = "AUTO"`` (the default) the match look builds into a
+  Blender scene of its own, "raymarch NAME", with its camera and world, so the user's objects
+  neither show in the comparison nor are touched; ``"NEW"`` always does, ``"CURRENT"`` builds
+  into the given scene (and warns once when other objects there would show in the render).
+  Importing the same file again rebuilds that scene.
+* **The file's settings.** An import changes a setting only behind an option that names it:
+  ``set_engine`` (Cycles, which the match look is built for; off, a warning says so),
+  ``set_light_paths`` (Cycles' bounces, pixel filter, light threshold and caustics as the
+  marcher's), ``set_resolution``, ``set_world`` (the file's world it replaces keeps a fake
+  user, so saving never drops it), ``set_colour_management`` and ``set_camera``.  With all of
+  them off and ``into = "CURRENT"``, no render, Cycles, view or world setting changes.
+* **Again and again.** Importing a scene again replaces its previous import (the collection,
+  scene and world that came from the same file) instead of adding a second copy; objects keep
+  their names, and only the materials the objects use exist.
+* **Slow builds.** ``import_scene(..., progress=hook)``: ``hook(fraction, what)`` is called as the
+  build advances (between objects and inside the level sets); returning True stops it
+  (``Cancelled``), leaving the file as it was.  The meshing (``prepare``) touches no bpy, so the
+  add-on runs it on a worker thread while Blender reads Esc; ``place`` then makes the objects.
 """
 
 from __future__ import annotations
 
 import math
 from array import array
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -51,8 +68,16 @@ Y_UP_TO_Z_UP = Matrix(((1.0, 0.0, 0.0, 0.0), (0.0, 0.0, -1.0, 0.0), (0.0, 1.0, 0
 SOLVERS = ("MANIFOLD3D", "MANIFOLD", "EXACT")
 EMPTY_RESULTS = ("KEEP", "SKIP")
 LOOKS = ("MATCH", "PRINCIPLED")
+INTO = ("AUTO", "NEW", "CURRENT")
 SOURCE = "raymarch_source"
-"""The custom property on an imported collection: the scene file it came from."""
+"""The custom property on what an import made (collection, scene, world): the scene file it came from."""
+NAME = "raymarch_name"
+"""The custom property on each block an import made: the name it was made with (objects[k] -> "k_type")."""
+NOT_RENDERED = {"CAMERA", "EMPTY", "ARMATURE", "LATTICE", "SPEAKER", "LIGHT_PROBE"}
+PREPARED_SHARE = 0.9
+"""The share of an import's progress bar that is the meshing (``prepare``); the rest is ``place``."""
+Progress = Callable[[float, str], bool]
+Cancelled = mesh.Cancelled
 
 
 class BuildError(RuntimeError):
@@ -67,72 +92,169 @@ class Options:
     look: str = "MATCH"
     sharp_angle: float = 30.0
     """degrees"""
+    into: str = "AUTO"
+    """AUTO: a scene of its own for the match look, the given one otherwise; NEW; CURRENT."""
+    set_engine: bool = True
+    set_light_paths: bool = True
     set_resolution: bool = True
     set_world: bool = True
     set_colour_management: bool = True
     set_camera: bool = True
     warnings: list[str] = field(default_factory=list)
     """Filled by the import: each warning names the scene and the key path."""
+    scene: object = None
+    """Filled by the import: the Blender scene it built into."""
 
     def check(self) -> None:
         for name, value, allowed in (("booleans", self.booleans, SOLVERS), ("empty", self.empty, EMPTY_RESULTS),
-                                     ("look", self.look, LOOKS)):
+                                     ("look", self.look, LOOKS), ("into", self.into, INTO)):
             if value not in allowed:
                 raise BuildError(f"{name} must be one of {', '.join(allowed)}, got {value!r}")
+
+    def new_scene(self) -> bool:
+        return self.into == "NEW" or (self.into == "AUTO" and self.look == "MATCH")
 
 
 def to_blender(v) -> Vector:
     return Vector((v[0], -v[2], v[1]))
 
 
+@dataclass
+class Leaf:
+    """One manifold3d mesh, to become one object."""
+
+    name: str
+    solid: object
+
+
+@dataclass
+class Combine:
+    """Blender's Boolean modifier over its parts, left to right."""
+
+    name: str
+    operation: str
+    parts: list
+
+
+@dataclass
+class Prepared:
+    """A scene loaded, checked and meshed, with nothing made in Blender yet."""
+
+    sc: object
+    source: str
+    parts: list
+    """One Leaf or Combine per top-level object."""
+
+
 def import_scene(path: str | Path, bl_scene=None, booleans: str = "MANIFOLD3D",
-                 tolerance: float = mesh.DEFAULT_TOLERANCE, options: Options | None = None):
-    """Load, validate and build a scene file into ``bl_scene`` (default: the current one).
-    Returns the new collection.  On any error nothing built is left behind and the file's
-    settings are as they were; the error is a SceneError, MeshError or BuildError whose
-    message names the scene and the key path."""
+                 tolerance: float = mesh.DEFAULT_TOLERANCE, options: Options | None = None,
+                 progress: Progress | None = None):
+    """Load, validate and build a scene file: into ``bl_scene`` (default: the current one), or a
+    scene of its own (``Options.into``).  Returns the new collection; ``options.scene`` is the
+    scene it is in.  On any error or a stop nothing built is left behind and the file's settings
+    are as they were; the error is a SceneError, MeshError or BuildError whose message names the
+    scene and the key path, or Cancelled."""
+    options = options or Options(booleans=booleans, tolerance=tolerance)
+    share = None if progress is None else (lambda done, what: progress(PREPARED_SHARE * done, what))
+    prepared = prepare(path, options, share)
+    return place(prepared, bl_scene or bpy.context.scene, options, progress)
+
+
+def prepare(path: str | Path, options: Options, progress: Progress | None = None) -> Prepared:
+    """Load, check and mesh a scene: everything slow, and nothing of bpy (safe on a worker thread)."""
     import manifold3d
 
-    options = options or Options(booleans=booleans, tolerance=tolerance)
     options.check()
-    bl_scene = bl_scene or bpy.context.scene
-    source = str(Path(path).resolve())
     sc = scene.load_scene(path)
-    before = Settings.capture(bl_scene)
+    ticker = mesh.Ticker(progress) if progress else None
+    ctx = mesh.context_for(sc, manifold3d, options.tolerance, batch=False, ticker=ticker)  # no numpy, no gl
+    for k, node in enumerate(sc.objects):  # what no mesh can hold, refused before any is built
+        mesh.check_tree(node, ctx, f"{sc.source}: objects[{k}]")
+    parts = []
+    for k, node in enumerate(sc.objects):
+        name, where = f"{k}_{node.type_name}", f"{sc.source}: objects[{k}]"
+        if ticker:
+            ticker.piece(k / len(sc.objects), 1.0 / len(sc.objects), where)
+        try:
+            parts.append(Leaf(name, mesh.build(node, ctx, where)) if options.booleans == "MANIFOLD3D"
+                         else boolean_parts(node, [], name, ctx, where))
+        except (mesh.MeshError, BuildError, Cancelled):
+            raise
+        except Exception as err:
+            raise BuildError(f"{where} ({node.type_name}): {type(err).__name__}: {err}") from err
+    if ticker:
+        ticker.report(1.0)
+    return Prepared(sc, str(Path(path).resolve()), parts)
+
+
+def place(prepared: Prepared, bl_scene, options: Options, progress: Progress | None = None):
+    """Make the prepared scene's objects, camera, lights, materials and world in Blender."""
     made = Made()
+    target, before = bl_scene, None
     try:
-        collection = build_into(sc, source, bl_scene, options, made, manifold3d)
-        replace_previous(source, collection, bl_scene)
-    except (schema.SceneError, mesh.MeshError, BuildError):
-        made.remove_all()
-        before.restore(bl_scene)
+        made_now = False
+        if options.new_scene():
+            target, made_now = scene_for(prepared, made)
+        before = None if made_now else Settings.capture(target)  # a scene made now is removed instead
+        collection = build_into(prepared, target, options, made, progress)
+        replace_previous(prepared.source, collection, target, made)
+        if before is not None:
+            keep_users_world(before.world, target)
+    except (schema.SceneError, mesh.MeshError, BuildError, Cancelled):
+        undo(made, before, target)
         raise
     except Exception as err:  # a bug or a Blender refusal: one message naming the scene, nothing left
-        made.remove_all()
-        before.restore(bl_scene)
-        raise BuildError(f"{sc.source}: the build failed: {type(err).__name__}: {err}") from err
+        undo(made, before, target)
+        raise BuildError(f"{prepared.sc.source}: the build failed: {type(err).__name__}: {err}") from err
+    options.scene = target
+    if not options.new_scene() and options.look == "MATCH":
+        warn_of_others(prepared.sc, target, collection, options)
+    select(collection, target)
+    window = bpy.context.window
+    if window is not None and options.new_scene():
+        window.scene = target
+    if progress:
+        progress(1.0, prepared.sc.source)
     return collection
 
 
-def build_into(sc, source: str, bl_scene, options: Options, made: Made, manifold3d):
-    ctx = mesh.context_for(sc, manifold3d, options.tolerance, batch=False)  # pure Python: no numpy, no gl
-    for k, node in enumerate(sc.objects):  # what no mesh can hold, refused before any is built
-        mesh.check_tree(node, ctx, f"{sc.source}: objects[{k}]")
-    solids = (mesh.build_scene(sc, manifold3d, options.tolerance, batch=False) if options.booleans == "MANIFOLD3D"
-              else None)
-    collection = made.add(bpy.data.collections.new(f"raymarch {Path(source).stem}"))
+def keep_users_world(world, bl_scene) -> None:
+    """The file's own world, replaced by the import's, keeps a fake user: saving keeps it."""
+    try:
+        if world is not None and bl_scene.world != world and not world.get(SOURCE) and world.users == 0:
+            world.use_fake_user = True
+    except ReferenceError:  # the previous import's world, removed with it
+        pass
+
+
+def undo(made: Made, before: Settings | None, target) -> None:
+    if before is not None:
+        before.restore(target)
+    made.remove_all()
+
+
+def scene_for(prepared: Prepared, made: Made):
+    """The scene an earlier import of this file made, or a new one; and whether it is new."""
+    for existing in bpy.data.scenes:
+        if existing.get(SOURCE) == prepared.source:
+            return existing, False
+    made_scene = made.new(bpy.data.scenes, f"raymarch {Path(prepared.source).stem}")
+    made_scene[SOURCE] = prepared.source
+    return made_scene, True
+
+
+def build_into(prepared: Prepared, bl_scene, options: Options, made: Made, progress: Progress | None = None):
+    sc, source = prepared.sc, prepared.source
+    collection = made.new(bpy.data.collections, f"raymarch {Path(source).stem}")
     collection[SOURCE] = source
     bl_scene.collection.children.link(collection)
-    materials = [find_or_make_material(m, sc, options, made) for m in sc.materials]
-    for k, node in enumerate(sc.objects):
-        name, where = f"{k}_{node.type_name}", f"{sc.source}: objects[{k}]"
+    materials = Materials(sc, options, made)
+    for k, (node, part) in enumerate(zip(sc.objects, prepared.parts, strict=True)):
+        where = f"{sc.source}: objects[{k}]"
+        if progress and progress(PREPARED_SHARE + (1.0 - PREPARED_SHARE) * k / len(sc.objects), where):
+            raise Cancelled(f"{where}: stopped")
         try:
-            if solids is not None:
-                obj = object_from_manifold(name, solids[k], collection, made)
-            else:
-                obj = boolean_modifier_build(node, [], name, ctx, collection, made, options.booleans, where)
-        except (mesh.MeshError, BuildError):
-            raise
+            obj = realise(part, bl_scene, collection, made, options.booleans)
         except Exception as err:
             raise BuildError(f"{where} ({node.type_name}): {type(err).__name__}: {err}") from err
         if not obj.data.polygons:
@@ -151,20 +273,27 @@ def build_into(sc, source: str, bl_scene, options: Options, made: Made, manifold
     for k, light in enumerate(sc.lights):
         add_light(k, light, sc, collection, made, options.look == "MATCH")
     if options.set_world:
-        set_world(sc, bl_scene, made, options.look == "MATCH")
+        set_world(sc, bl_scene, made, options.look == "MATCH", source)
     set_render(sc, bl_scene, options)
     return collection
 
 
-def replace_previous(source: str, collection, bl_scene) -> None:
-    """Remove the collections an earlier import of the same file made; the new one takes
-    their name.  Materials stay (the new import reuses them)."""
-    old = [c for c in bpy.data.collections if c is not collection and c.get(SOURCE) == source]
-    name = collection.name
+def replace_previous(source: str, collection, bl_scene, made: Made) -> None:
+    """Remove what an earlier import of the same file into this scene made (its collection, and the
+    worlds and materials no one uses any more); the new blocks then take their names."""
+    old = [c for c in bl_scene.collection.children if c != collection and c.get(SOURCE) == source]
+    names: dict[tuple[str, str], str] = {}
+
+    def remember(block) -> None:
+        if block is not None and block.get(NAME):
+            names[(type(block).__name__, block[NAME])] = block.name
+
     for previous in old:
-        name = previous.name
+        remember(previous)
         for obj in list(previous.objects):
             data = obj.data
+            remember(obj)
+            remember(data)
             bpy.data.objects.remove(obj)
             if data is not None and data.users == 0:
                 for store in (bpy.data.meshes, bpy.data.lights, bpy.data.cameras):
@@ -172,7 +301,38 @@ def replace_previous(source: str, collection, bl_scene) -> None:
                         store.remove(data)
                         break
         bpy.data.collections.remove(previous)
-    collection.name = name
+    for store in (bpy.data.worlds, bpy.data.materials):
+        for block in list(store):
+            if block.users == 0 and (block.get(SOURCE) or block.get("raymarch_key")):
+                if block.get(SOURCE) == source:
+                    remember(block)
+                store.remove(block)
+    made.settle_names(names)
+
+
+def warn_of_others(sc, bl_scene, collection, options: Options) -> None:
+    """One warning when objects that are not the import's would show in the render."""
+    ours = set(collection.objects)
+    others = [o.name for o in bl_scene.objects if o not in ours and o.type not in NOT_RENDERED
+              and not o.hide_render]
+    if others:
+        shown = ", ".join(others[:3]) + (f" and {len(others) - 3} more" if len(others) > 3 else "")
+        options.warnings.append(f"{sc.source}: {len(others)} other object(s) in the scene '{bl_scene.name}' "
+                                f"render with the import ({shown}): the picture will not match the marcher's; "
+                                f"import into a new scene to leave them out")
+
+
+def select(collection, bl_scene) -> None:
+    """Select what the import made and make its first object active, as Blender's importers do."""
+    layer = bpy.context.view_layer if bpy.context.scene == bl_scene else bl_scene.view_layers[0]
+    layer.update()
+    for obj in layer.objects:
+        obj.select_set(False, view_layer=layer)
+    made = sorted(collection.objects, key=lambda o: (o.type != "MESH", o.name))
+    for obj in made:
+        obj.select_set(True, view_layer=layer)
+    if made:
+        layer.objects.active = made[0]
 
 
 @dataclass
@@ -183,6 +343,7 @@ class Settings:
     world: object
     resolution: tuple
     view: tuple
+    engine: str
     engine_settings: dict
 
     @staticmethod
@@ -191,7 +352,7 @@ class Settings:
         cycles = {k: getattr(c, k) for k in CYCLES_KEYS}
         return Settings(bl_scene.camera, bl_scene.world, (r.resolution_x, r.resolution_y, r.resolution_percentage),
                         (v.view_transform, v.look, v.exposure, v.gamma, bl_scene.display_settings.display_device),
-                        cycles)
+                        r.engine, cycles)
 
     def restore(self, bl_scene) -> None:
         r, v, c = bl_scene.render, bl_scene.view_settings, bl_scene.cycles
@@ -205,6 +366,7 @@ class Settings:
             bl_scene.world = None
         r.resolution_x, r.resolution_y, r.resolution_percentage = self.resolution
         v.view_transform, v.look, v.exposure, v.gamma, bl_scene.display_settings.display_device = self.view
+        r.engine = self.engine
         for k, value in self.engine_settings.items():
             setattr(c, k, value)
 
@@ -215,43 +377,74 @@ CYCLES_KEYS = ("max_bounces", "diffuse_bounces", "glossy_bounces", "transmission
 
 
 class Made:
-    """Every datablock built so far, to remove them all if the import fails."""
+    """Every datablock built so far, to remove them all if the import fails, and the names
+    they were made with, to give them back once the previous import is gone."""
 
     def __init__(self) -> None:
         self.blocks: list = []
+        self.names: list[tuple[object, str]] = []
 
-    def add(self, block):
+    def new(self, store, name: str, *args):
+        """``store.new(name, *args)``, recorded with the name asked for (Blender adds .001 if taken)."""
+        return self.add(store.new(name, *args), name)
+
+    def add(self, block, name: str | None = None):
         self.blocks.append(block)
+        self.names.append((block, name or block.name))
+        block[NAME] = name or block.name
         return block
+
+    def rename(self, block, name: str) -> None:
+        block.name = name
+        block[NAME] = name
+        self.names.append((block, name))
 
     def discard(self, obj) -> None:
         """Remove an object and its mesh now (an empty result the user chose to skip)."""
         data = obj.data
         self.blocks = [b for b in self.blocks if b is not obj and b is not data]
+        self.names = [(b, n) for b, n in self.names if b is not obj and b is not data]
         bpy.data.objects.remove(obj)
         bpy.data.meshes.remove(data)
+
+    def settle_names(self, previous: dict[tuple[str, str], str]) -> None:
+        """Each block the name its predecessor in the previous import had (``previous``: by type and
+        the name it was made with), or the name it was made with: a re-import built them while the
+        old blocks still had those names."""
+        for block, name in self.names:
+            try:
+                wanted = previous.get((type(block).__name__, name), name)
+                if block.name != wanted:
+                    block.name = wanted
+            except ReferenceError:  # removed since (a Boolean step's operand)
+                pass
 
     def remove_all(self) -> None:
         stores = [(bpy.types.Object, bpy.data.objects), (bpy.types.Mesh, bpy.data.meshes),
                   (bpy.types.Material, bpy.data.materials), (bpy.types.Camera, bpy.data.cameras),
                   (bpy.types.Light, bpy.data.lights), (bpy.types.Collection, bpy.data.collections),
-                  (bpy.types.World, bpy.data.worlds)]
+                  (bpy.types.World, bpy.data.worlds), (bpy.types.Scene, bpy.data.scenes)]
         for block in reversed(self.blocks):
+            try:
+                name = block.name
+            except ReferenceError:  # removed already (a Boolean step's operand)
+                continue
             for kind, store in stores:
-                if isinstance(block, kind) and block.name in store and store[block.name] == block:
+                if isinstance(block, kind) and name in store and store[name] == block:
                     store.remove(block)
                     break
         self.blocks.clear()
+        self.names.clear()
 
 
 def object_from_manifold(name: str, solid, collection, made: Made):
     """A Blender mesh object from a manifold, through flat buffers (no numpy here).  An empty
     manifold gives an object with an empty mesh (a zero-size buffer cannot be cast)."""
     data = solid.to_mesh()
-    me = made.add(bpy.data.meshes.new(name))
+    me = made.new(bpy.data.meshes, name)
     if solid.num_vert() > 0 and solid.num_tri() > 0:
         fill_mesh(me, data)
-    obj = made.add(bpy.data.objects.new(name, me))
+    obj = made.new(bpy.data.objects, name, me)
     collection.objects.link(obj)
     return obj
 
@@ -283,31 +476,37 @@ def shade(me, sharp_angle: float) -> None:
     me.set_sharp_from_angle(angle=math.radians(sharp_angle))
 
 
-def boolean_modifier_build(node, chain: list, name: str, ctx, collection, made: Made, solver: str,
-                           where: str = "node"):
-    """The same CSG with Blender's Boolean modifier: one mesh per primitive (placed by its
-    own and its ancestors' transforms), combined left to right, modifiers applied.  A node
-    whose Blender face (``blender_boolean``) names no operation, or a smooth one, is one
-    manifold3d mesh."""
+def boolean_parts(node, chain: list, name: str, ctx, where: str = "node"):
+    """The same CSG for Blender's Boolean modifier: one manifold3d mesh per primitive (placed by
+    its own and its ancestors' transforms), combined left to right by ``realise``.  A node whose
+    Blender face (``blender_boolean``) names no operation, or a smooth one, is one mesh."""
     operation = node.blender_boolean if getattr(node, "smooth", 0.0) == 0.0 else None
     if operation is None:
         solid = mesh.build(node, ctx, where)
         for outer in reversed(chain):
             solid = mesh.placed(outer, solid)
-        return object_from_manifold(name, solid, collection, made)
+        return Leaf(name, solid)
     below = mesh.children_context(node, ctx)  # a boolean's sides at half the tolerance, as mesh.build
-    parts = [boolean_modifier_build(child, [*chain, node], f"{name}.{k}", below, collection, made, solver,
-                                    f"{where}.children[{k}]")
-             for k, child in enumerate(node.children)]
-    base = parts[0]
-    for other in parts[1:]:
+    return Combine(name, operation, [boolean_parts(child, [*chain, node], f"{name}.{k}", below,
+                                                   f"{where}.children[{k}]")
+                                     for k, child in enumerate(node.children)])
+
+
+def realise(part, bl_scene, collection, made: Made, solver: str):
+    """The object of a Leaf, or of a Combine with its Boolean modifiers applied."""
+    if isinstance(part, Leaf):
+        return object_from_manifold(part.name, part.solid, collection, made)
+    objects = [realise(p, bl_scene, collection, made, solver) for p in part.parts]
+    base = objects[0]
+    for other in objects[1:]:
         modifier = base.modifiers.new("csg", "BOOLEAN")
-        modifier.operation = operation
+        modifier.operation = part.operation
         modifier.solver = solver
         modifier.object = other
-        depsgraph = bpy.context.evaluated_depsgraph_get()
-        depsgraph.update()
-        result = made.add(bpy.data.meshes.new_from_object(base.evaluated_get(depsgraph)))
+        with bpy.context.temp_override(scene=bl_scene, view_layer=bl_scene.view_layers[0]):
+            depsgraph = bpy.context.evaluated_depsgraph_get()
+            depsgraph.update()
+            result = made.add(bpy.data.meshes.new_from_object(base.evaluated_get(depsgraph)))
         base.modifiers.clear()
         old = base.data
         base.data = result
@@ -316,7 +515,8 @@ def boolean_modifier_build(node, chain: list, name: str, ctx, collection, made: 
         bpy.data.objects.remove(other)
         bpy.data.meshes.remove(other_mesh)
     triangulate(base.data)
-    base.name = name
+    made.rename(base, part.name)
+    made.rename(base.data, part.name)
     return base
 
 
@@ -332,6 +532,18 @@ def triangulate(me) -> None:
     bm.free()
 
 
+class Materials:
+    """The scene's materials under this look, each made the first time a face takes it."""
+
+    def __init__(self, sc, options: Options, made: Made) -> None:
+        self.sc, self.options, self.made, self.made_for = sc, options, made, {}
+
+    def __getitem__(self, k: int):
+        if k not in self.made_for:
+            self.made_for[k] = find_or_make_material(self.sc.materials[k], self.sc, self.options, self.made)
+        return self.made_for[k]
+
+
 def find_or_make_material(m, sc, options: Options, made: Made):
     """The material for ``m`` under this look; one already in the file with the same name
     and the same values (an earlier import) is reused."""
@@ -341,7 +553,7 @@ def find_or_make_material(m, sc, options: Options, made: Made):
         if existing.get("raymarch_key") == key and (existing.name == m.name or
                                                      existing.name.rsplit(".", 1)[0] == m.name):
             return existing
-    mat = made.add(bpy.data.materials.new(m.name))
+    mat = made.new(bpy.data.materials, m.name)
     mat["raymarch_key"] = key
     if mat.node_tree is None:  # Blender before 5.0
         mat.use_nodes = True
@@ -526,12 +738,12 @@ def camera_matrix(sc) -> Matrix:
 
 
 def add_camera(sc, collection, made: Made):
-    data = made.add(bpy.data.cameras.new("camera"))
+    data = made.new(bpy.data.cameras, "camera")
     data.sensor_fit = "VERTICAL"
     data.angle_y = math.radians(sc.camera.fov)
     data.clip_end = max(sc.render.max_distance, 100.0)
     data.clip_start = min(0.01, sc.render.max_distance * 1e-4)
-    obj = made.add(bpy.data.objects.new("camera", data))
+    obj = made.new(bpy.data.objects, "camera", data)
     collection.objects.link(obj)
     obj.matrix_world = camera_matrix(sc)
     return obj
@@ -544,12 +756,12 @@ def add_light(k: int, light, sc, collection, made: Made, match: bool = True):
     soft = sc.render.shadows == "soft"
     k_angle = 1.0 / sc.render.soft_shadow_k if soft else 0.0
     if light.type == "directional":
-        data = made.add(bpy.data.lights.new(f"light {k}", "SUN"))
+        data = made.new(bpy.data.lights, f"light {k}", "SUN")
         data.energy = math.pi * light.intensity
         data.angle = min(k_angle, math.pi)
         placement = to_blender(light.direction).to_track_quat("-Z", "Y").to_matrix().to_4x4()
     else:
-        data = made.add(bpy.data.lights.new(f"light {k}", "POINT"))
+        data = made.new(bpy.data.lights, f"light {k}", "POINT")
         d = max(math.dist(light.position, sc.camera.target), 1e-3)
         data.shadow_soft_size = 0.5 * d * k_angle
         if match:  # no falloff, as in the marcher: E = P / (4 pi) with the Constant output
@@ -561,7 +773,7 @@ def add_light(k: int, light, sc, collection, made: Made, match: bool = True):
     data.color = light.color
     if sc.render.shadows == "none" and hasattr(data, "use_shadow"):
         data.use_shadow = False
-    obj = made.add(bpy.data.objects.new(f"light {k}", data))
+    obj = made.new(bpy.data.objects, f"light {k}", data)
     collection.objects.link(obj)
     obj.matrix_world = placement
     return obj
@@ -577,10 +789,11 @@ def no_falloff(data) -> None:
     links.new(falloff.outputs["Constant"], emission.inputs["Strength"])
 
 
-def set_world(sc, bl_scene, made: Made, match: bool = True) -> None:
+def set_world(sc, bl_scene, made: Made, match: bool = True, source: str = "") -> None:
     """The background colour.  In the match look only camera rays and mirror rays see it,
     as in the marcher (a world lighting diffuse surfaces would be a light it does not have)."""
-    world = made.add(bpy.data.worlds.new("raymarch world"))
+    world = made.new(bpy.data.worlds, "raymarch world")
+    world[SOURCE] = source
     if world.node_tree is None:  # Blender before 5.0
         world.use_nodes = True
     nodes = world.node_tree.nodes
@@ -607,8 +820,16 @@ def set_render(sc, bl_scene, options: Options) -> None:
         view.exposure = 0.0
         view.gamma = 1.0
         bl_scene.display_settings.display_device = "sRGB"
-    if options.look == "MATCH":
+    if options.look != "MATCH":
+        return
+    if options.set_light_paths:
         match_cycles(sc, bl_scene)
+    if bl_scene.render.engine != "CYCLES":
+        if options.set_engine:
+            bl_scene.render.engine = "CYCLES"
+        else:
+            options.warnings.append(f"{sc.source}: the match look is built for Cycles, and the render engine is "
+                                    f"{bl_scene.render.engine}: switch to Cycles to compare with the marcher")
 
 
 def match_cycles(sc, bl_scene) -> None:

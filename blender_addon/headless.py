@@ -14,7 +14,6 @@ Exit codes: 0 done, 1 a failure that is not the input's (one message, no traceba
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from pathlib import Path
@@ -68,13 +67,14 @@ def error(message: str) -> int:
 def build_and_render(args, size) -> int:
     import bpy
 
-    from blender_addon import build
+    from blender_addon import build, marcher
     from blender_addon._core import mesh, schema
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     start = time.perf_counter()
+    # The factory file is empty: the build goes into its scene, which the saved file opens on.
     options = build.Options(booleans=args.booleans, tolerance=args.tolerance or mesh.DEFAULT_TOLERANCE,
-                            empty=args.empty, look=args.look)
+                            empty=args.empty, look=args.look, into="CURRENT")
     try:
         build.import_scene(args.scene, bpy.context.scene, options=options)
     except (schema.SceneError, mesh.MeshError, build.BuildError) as err:
@@ -82,21 +82,8 @@ def build_and_render(args, size) -> int:
     for warning in options.warnings:
         print(f"raymarch blender: warning: {warning}", file=sys.stderr)
     built = time.perf_counter() - start
-    bl_scene = bpy.context.scene
-    if size:
-        bl_scene.render.resolution_x, bl_scene.render.resolution_y = size
-    bl_scene.render.engine = ENGINES[args.engine]
-    if args.engine == "CYCLES":
-        bl_scene.cycles.device = "CPU"
-        sc = build.scene.load_scene(args.scene)
-        soft = sc.render.shadows == "soft" and bool(sc.lights)
-        mirrors = sc.render.max_bounces > 0 and any(m.reflectivity > 0.0 for m in sc.materials)
-        # Cycles picks one BSDF of a mix per sample: a mirror's mix, like an area light, needs samples
-        bl_scene.cycles.samples = args.samples or (64 if soft or mirrors else 4)
-        bl_scene.cycles.use_denoising = False
-    else:
-        bl_scene.display.shading.light = "FLAT"
-        bl_scene.display.shading.color_type = "MATERIAL"
+    bl_scene = options.scene
+    render_settings(bl_scene, build.scene.load_scene(args.scene), args.engine, args.samples, size)
     save(args.output, lambda tmp: bpy.ops.wm.save_as_mainfile(filepath=tmp, check_existing=False))
     print(f"{args.output}: built in {built:.2f} s")
     if args.render:
@@ -105,12 +92,11 @@ def build_and_render(args, size) -> int:
         bl_scene.render.image_settings.color_depth = "8"
 
         def render_to(tmp: str) -> None:
-            lights = [o for o in bl_scene.objects if o.type == "LIGHT" and not o.hide_render]
-            if args.engine == "CYCLES" and args.look == "MATCH" and len(lights) > 1:
-                render_light_by_light(bl_scene, lights, tmp)
+            if args.engine == "CYCLES" and args.look == "MATCH" and len(marcher.lights_of(bl_scene)) > 1:
+                marcher.save_png(marcher.render_as_marcher(bl_scene), tmp, bl_scene)
                 return
             bl_scene.render.filepath = tmp
-            bpy.ops.render.render(write_still=True)
+            bpy.ops.render.render(write_still=True, scene=bl_scene.name)
 
         start = time.perf_counter()
         save(args.render, render_to)
@@ -118,44 +104,23 @@ def build_and_render(args, size) -> int:
     return 0
 
 
-def render_light_by_light(bl_scene, lights, path: str) -> None:
-    """One render per light, summed, as the marcher sums its lights.  Cycles picks one light
-    per sample, so with several lights a render converges slowly; each light alone is
-    exact (hard shadows) or nearly so.  The terms no light makes (the ambient term, the
-    background) are in every pass: they are rendered once more with every light hidden and
-    taken away n - 1 times, so the sum is exact:  sum(pass_i) - (n - 1) pass_none."""
-    import tempfile
-
-    import bpy
-
-    settings = bl_scene.render.image_settings
-    kept = (settings.file_format, settings.color_mode, settings.color_depth)
-    settings.file_format, settings.color_mode, settings.color_depth = "OPEN_EXR", "RGB", "32"
-    passes = []
-    try:
-        with tempfile.TemporaryDirectory() as scratch:
-            for k, alone in enumerate([*lights, None]):
-                for light in lights:
-                    light.hide_render = light is not alone
-                bl_scene.render.filepath = os.path.join(scratch, f"pass{k}.exr")
-                bpy.ops.render.render(write_still=True)
-                image = bpy.data.images.load(bl_scene.render.filepath)
-                passes.append(list(image.pixels))
-                bpy.data.images.remove(image)
-    finally:
-        for light in lights:
-            light.hide_render = False
-        settings.file_format, settings.color_mode, settings.color_depth = kept
-    *lit, none = passes
-    n = len(lit)
-    total = [sum(values) - (n - 1) * base for *values, base in zip(*lit, none, strict=True)]
-    for k in range(3, len(total), 4):
-        total[k] = 1.0
-    width, height = bl_scene.render.resolution_x, bl_scene.render.resolution_y
-    image = bpy.data.images.new("raymarch sum", width, height, float_buffer=True)
-    image.pixels.foreach_set(total)
-    image.save_render(path, scene=bl_scene)
-    bpy.data.images.remove(image)
+def render_settings(bl_scene, sc, engine: str = "CYCLES", samples: int | None = None,
+                    size: tuple[int, int] | None = None) -> None:
+    """The command's render settings: the engine, Cycles on the CPU with no denoising, and
+    samples by default 4, or 64 with soft shadows or mirrors (Cycles picks one BSDF of a mix
+    per sample: a mirror's mix, like an area light, needs samples)."""
+    if size:
+        bl_scene.render.resolution_x, bl_scene.render.resolution_y = size
+    bl_scene.render.engine = ENGINES[engine]
+    if engine == "CYCLES":
+        bl_scene.cycles.device = "CPU"
+        soft = sc.render.shadows == "soft" and bool(sc.lights)
+        mirrors = sc.render.max_bounces > 0 and any(m.reflectivity > 0.0 for m in sc.materials)
+        bl_scene.cycles.samples = samples or (64 if soft or mirrors else 4)
+        bl_scene.cycles.use_denoising = False
+    else:
+        bl_scene.display.shading.light = "FLAT"
+        bl_scene.display.shading.color_type = "MATERIAL"
 
 
 def save(path: str, write) -> None:

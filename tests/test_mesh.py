@@ -77,6 +77,19 @@ def test_manifest_fields_and_wheels():
     assert manifest["type"] == "add-on" and manifest["id"].isidentifier()
     for wheel in manifest["wheels"]:
         assert wheel.startswith("./wheels/manifold3d-") and "cp311" in wheel and wheel.endswith(".whl")
+    assert "website" not in manifest, "no website field until the project has a public page"
+
+
+def test_make_extension_needs_only_the_blender_environment():
+    """Every recipe `make extension` would run, made or not: no main venv, no test set-up."""
+    import subprocess
+
+    plan = subprocess.run(["make", "--dry-run", "--always-make", "extension"], cwd=ROOT, capture_output=True,
+                          text=True, check=True).stdout
+    assert "tools/build_extension.py" in plan and ".venv-blender/bin/python tools/build_extension.py" in plan
+    assert ".venv/bin" not in plan and "-e \".[images" not in plan
+    installs = [line for line in plan.splitlines() if "install-system.sh" in line]
+    assert installs and all(line.rstrip().endswith("--base") for line in installs), installs
 
 
 def test_build_step_produces_the_extension_zip(tmp_path):
@@ -90,6 +103,7 @@ def test_build_step_produces_the_extension_zip(tmp_path):
     assert "blender_manifest.toml" in names and "__init__.py" in names
     assert {w.removeprefix("./") for w in manifest["wheels"]} <= names
     assert {"raymarch_core/scene.py", "raymarch_core/sdf.py", "raymarch_core/engines/mesh.py"} <= names
+    assert {"build.py", "marcher.py", "job.py"} <= names and "headless.py" not in names
     assert not any("__pycache__" in n for n in names)
 
 
@@ -143,3 +157,26 @@ def test_a_failed_manifold_names_the_node():
     with pytest.raises(MeshError, match=r"scene.toml: objects\[0\]\.children\[1\]: manifold3d could not build "
                                         r"this sphere: NotManifold"):
         build_scene(Scene(camera, objects=(node,), source="scene.toml"), manifold3d)
+
+
+@pytest.mark.parametrize("stop_after", [1, 3, 6])
+def test_a_progress_hook_stops_a_pure_python_level_set_from_inside_manifold3ds_callback(stop_after):
+    """Raising out of Manifold.level_set's callback is safe: the exception comes back out, and
+    the next level set builds as if nothing happened (stop_after 1: between objects)."""
+    manifold3d = pytest.importorskip("manifold3d")
+    from raymarch_core.engines.mesh import Cancelled, build_scene
+
+    scene = load_scene(SCENES / "lesson5" / "smooth_blend.toml")
+    seen = []
+
+    def hook(done: float, what: str) -> bool:
+        seen.append((done, what))
+        return len(seen) >= stop_after
+
+    with pytest.raises(Cancelled, match=r"smooth_blend.toml: objects\[0\]: stopped"):
+        build_scene(scene, manifold3d, 4e-3, batch=False, progress=hook)
+    assert len(seen) == stop_after and all(0.0 <= d < 0.5 for d, _ in seen)  # within objects[0], of two
+    reports = []
+    solids = build_scene(scene, manifold3d, 4e-3, batch=False, progress=lambda d, w: reports.append(d) and False)
+    assert len(solids) == 2 and solids[0].num_tri() > 1000 and solids[0].status() == manifold3d.Error.NoError
+    assert reports == sorted(reports) and reports[-1] == 1.0 and len(reports) > 10

@@ -23,6 +23,11 @@ surface's curvature radius rho is at least h / 2, a triangle's sag h^2 / (8 rho)
 T.  At a sharp feature (a box's edge inside a twist) the mesh cuts the corner: its error
 follows the grid, about h / 2 (docs/PERFORMANCE.md measures it).  A grid past
 limits.MESH_GRID is refused with the finest tolerance that fits.
+
+A slow build reports its progress to a hook (``Ticker``): between objects, and every
+TICK_EVERY samples inside a pure-Python level set.  A hook that returns True stops the
+build there with ``Cancelled``: raising out of manifold3d's level-set callback is safe
+(the exception comes back out of ``Manifold.level_set``, tests/test_mesh.py checks it).
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -51,6 +57,34 @@ FINEST_TOLERANCE = 1e-6
 manifold3d's level-set refinement works ever longer (minutes at 1e-100, without end near
 the smallest floats) for no mesh a marcher's epsilon could tell apart."""
 MAX_SEGMENTS = 1024
+TICK_EVERY = 4096
+"""Level-set samples between two calls of the progress hook."""
+
+
+class Cancelled(Exception):  # noqa: N818 - a stop asked for, not an error
+    """The progress hook asked the build to stop."""
+
+
+@dataclass
+class Ticker:
+    """A build's progress, reported to ``hook(fraction done, what is being built)``; a hook that
+    returns True stops the build (``Cancelled``).  The build is cut into pieces (``piece``), each a
+    share of the whole; ``report`` says how far into the current piece it is."""
+
+    hook: Callable[[float, str], bool]
+    start: float = 0.0
+    width: float = 1.0
+    label: str = ""
+    done: float = 0.0
+
+    def piece(self, start: float, width: float, label: str) -> None:
+        self.start, self.width, self.label = start, width, label
+        self.report(0.0)
+
+    def report(self, within: float) -> None:
+        self.done = max(self.done, self.start + self.width * min(max(within, 0.0), 1.0))
+        if self.hook(self.done, self.label):
+            raise Cancelled(f"{self.label}: stopped" if self.label else "stopped")
 
 
 @dataclass
@@ -69,6 +103,8 @@ class MeshContext:
     """Level sets evaluated in one batch by the gl engine and marched in numpy (levelset.py);
     False: manifold3d's level_set, one pure-Python call a point (the Blender add-on's way);
     None: the batch where numpy and the gl engine are there (levelset.available)."""
+    ticker: Ticker | None = None
+    """Where the build reports its progress, and may be stopped (the module text)."""
 
     def segments(self, radius: float, multiple: int = 1) -> int:
         """Segments for a circle of this radius within the tolerance (a multiple of ``multiple``)."""
@@ -150,7 +186,22 @@ class MeshContext:
 
             return level_set(self.m3d, node, bounds, edge)
         f = compile_distance(node)
-        return self.m3d.Manifold.level_set(lambda x, y, z: -f(x, y, z), list(bounds), edge, 0.0, self.tolerance)
+        inside = (lambda x, y, z: -f(x, y, z)) if self.ticker is None else self.counted(f, self.grid_points(bounds))
+        return self.m3d.Manifold.level_set(inside, list(bounds), edge, 0.0, self.tolerance)
+
+    def counted(self, f, expected: float):
+        """-f, reporting to the ticker every TICK_EVERY calls (the grid's points, then the
+        snapping of its vertices to the surface: the fraction stops at the piece's end)."""
+        ticker, calls = self.ticker, 0
+
+        def inside(x: float, y: float, z: float) -> float:
+            nonlocal calls
+            calls += 1
+            if calls % TICK_EVERY == 0:
+                ticker.report(calls / expected)
+            return -f(x, y, z)
+
+        return inside
 
 
 def round_up(x: float, digits: int = 3) -> str:
@@ -188,10 +239,12 @@ def _sag(m3d, segments: int) -> float:
     return worst
 
 
-def context_for(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE, batch: bool | None = None) -> MeshContext:
+def context_for(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE, batch: bool | None = None,
+                ticker: Ticker | None = None) -> MeshContext:
     """``tolerance`` is relative (see the module text); ``batch``: MeshContext.batch."""
     reach = length(sub(scene.camera.target, scene.camera.position))
-    return MeshContext(m3d, tolerance * reach, scene.render.max_distance, scene.camera.position, reach, batch)
+    return MeshContext(m3d, tolerance * reach, scene.render.max_distance, scene.camera.position, reach, batch,
+                       ticker)
 
 
 def build(node: Node, ctx: MeshContext, path: str = "node"):
@@ -238,12 +291,19 @@ def check_tree(node: Node, ctx: MeshContext, path: str) -> None:
         raise MeshError(f"{path}: {err}") from None
 
 
-def build_scene(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE, batch: bool | None = None) -> list:
-    """One manifold per top-level object."""
-    ctx = context_for(scene, m3d, tolerance, batch)
+def build_scene(scene: Scene, m3d, tolerance: float = DEFAULT_TOLERANCE, batch: bool | None = None,
+                progress: Callable[[float, str], bool] | None = None) -> list:
+    """One manifold per top-level object; ``progress``: the hook of ``Ticker``."""
+    ticker = Ticker(progress) if progress else None
+    ctx = context_for(scene, m3d, tolerance, batch, ticker)
     for k, obj in enumerate(scene.objects):
         check_tree(obj, ctx, f"{scene.source}: objects[{k}]")
     solids = []
     for k, obj in enumerate(scene.objects):
-        solids.append(build(obj, ctx, f"{scene.source}: objects[{k}]"))
+        path = f"{scene.source}: objects[{k}]"
+        if ticker:
+            ticker.piece(k / len(scene.objects), 1.0 / len(scene.objects), path)
+        solids.append(build(obj, ctx, path))
+    if ticker:
+        ticker.report(1.0)
     return solids

@@ -19,3 +19,8 @@ def fresh():
     """An empty Blender file."""
     bpy.ops.wm.read_factory_settings(use_empty=True)
     return bpy.context.scene
+
+
+def scene_of(collection):
+    """The Blender scene an import's collection went into (the match look's own, by default)."""
+    return next(s for s in bpy.data.scenes if s.collection.children.get(collection.name) == collection)

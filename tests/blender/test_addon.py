@@ -12,7 +12,7 @@ import bmesh
 import bpy
 import pytest
 from bpy_extras.object_utils import world_to_camera_view
-from conftest import ROOT
+from conftest import ROOT, scene_of
 from mathutils import Vector
 
 import blender_addon
@@ -47,7 +47,9 @@ def test_every_scene_imports_with_its_objects_camera_and_lights(fresh, path):
     lights = [o for o in collection.objects if o.type == "LIGHT"]
     assert len(lights) == len(scene.lights)
     cameras = [o for o in collection.objects if o.type == "CAMERA"]
-    assert len(cameras) == 1 and fresh.camera == cameras[0]
+    into = scene_of(collection)  # the match look's own scene, beside the file's
+    assert into != fresh and into.name == f"raymarch {path.stem}" and into.get(build.SOURCE) == str(path.resolve())
+    assert len(cameras) == 1 and into.camera == cameras[0] and fresh.camera is None
     cam = cameras[0]
     p = scene.camera.position
     assert tuple(cam.matrix_world.translation) == pytest.approx((p[0], -p[2], p[1]), abs=1e-6)
@@ -60,9 +62,9 @@ def test_every_scene_imports_with_its_objects_camera_and_lights(fresh, path):
         else:
             shine = -obj.matrix_world.to_3x3().col[2]
             assert shine.angle(build.to_blender(light.direction)) < 1e-6
-    assert fresh.render.resolution_x == scene.render.width and fresh.render.resolution_y == scene.render.height
-    assert fresh.view_settings.view_transform == "Standard"
-    assert tuple(fresh.world.color) == pytest.approx(scene.render.background)
+    assert into.render.resolution_x == scene.render.width and into.render.resolution_y == scene.render.height
+    assert into.view_settings.view_transform == "Standard" and into.render.engine == "CYCLES"
+    assert tuple(into.world.color) == pytest.approx(scene.render.background)
 
 
 HEAD = 'format = 1\n[camera]\nposition = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n[render]\nmax_distance = 20.0\n'
@@ -121,7 +123,7 @@ def test_csg_volumes_match_the_analytic_volume(fresh, tmp_path, body, expected, 
 def test_camera_projects_points_where_the_ray_rule_does(fresh):
     path = SCENES / "lesson3" / "soft_shadows.toml"
     scene = load_scene(path)
-    build.import_scene(path, fresh)
+    into = scene_of(build.import_scene(path, fresh))
     view = make_view(scene.camera.position, scene.camera.target, scene.camera.up, scene.camera.fov,
                      scene.render.width, scene.render.height)
     for p in [(0.0, 0.6, 0.0), (1.5, 0.45, 1.0), (-1.0, 0.0, 2.0), (0.7, 1.9, -1.3)]:
@@ -131,7 +133,7 @@ def test_camera_projects_points_where_the_ray_rule_does(fresh):
         x, y = dot(rel, view.right) / depth, dot(rel, view.true_up) / depth
         i = ((x / (view.aspect * view.h)) + 1.0) * view.width / 2.0  # in pixel units, from the left
         j = (1.0 - y / view.h) * view.height / 2.0  # from the top
-        ndc = world_to_camera_view(fresh, fresh.camera, build.to_blender(p))
+        ndc = world_to_camera_view(into, into.camera, build.to_blender(p))
         assert ndc.x * view.width == pytest.approx(i, abs=1e-4)
         assert (1.0 - ndc.y) * view.height == pytest.approx(j, abs=1e-4)
 

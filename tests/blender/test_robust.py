@@ -14,9 +14,8 @@ from pathlib import Path
 
 import bpy
 import pytest
-from conftest import ROOT
+from conftest import ROOT, scene_of
 
-import blender_addon
 from blender_addon import build
 
 SCENES = ROOT / "scenes"
@@ -102,30 +101,6 @@ def test_a_box_has_flat_faces_and_a_sphere_smooth_ones(fresh, tmp_path):
             assert (normals[k].vector - polygon.normal).length < 1e-5
 
 
-def test_reimport_replaces_the_previous_import_and_reuses_materials(fresh):
-    path = SCENES / "lesson5" / "sphere_difference_cube.toml"
-    first = build.import_scene(path, fresh)
-    name = first.name
-    counts = (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.materials), len(bpy.data.lights))
-    second = build.import_scene(path, fresh)
-    assert second.name == name and len([c for c in bpy.data.collections if c.get(build.SOURCE)]) == 1
-    assert (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.materials), len(bpy.data.lights)) == counts
-
-
-def test_options_leave_the_files_settings_alone(fresh):
-    fresh.render.resolution_x, fresh.render.resolution_y = 123, 45
-    fresh.view_settings.view_transform = "AgX"
-    world = bpy.data.worlds.new("mine")
-    fresh.world = world
-    options = build.Options(set_resolution=False, set_world=False, set_colour_management=False, set_camera=False)
-    build.import_scene(SCENES / "lesson3" / "shadows.toml", fresh, options=options)
-    assert (fresh.render.resolution_x, fresh.render.resolution_y) == (123, 45)
-    assert fresh.view_settings.view_transform == "AgX" and fresh.world == world and fresh.camera is None
-    build.import_scene(SCENES / "lesson3" / "shadows.toml", fresh)  # the defaults do set them
-    assert (fresh.render.resolution_x, fresh.render.resolution_y) == (320, 240)
-    assert fresh.view_settings.view_transform == "Standard" and fresh.world != world
-
-
 def test_a_failure_late_in_the_build_leaves_the_file_as_it_was(fresh, monkeypatch):
     fresh.render.resolution_x = 77
     before = (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.materials), len(bpy.data.worlds),
@@ -142,26 +117,6 @@ def test_a_failure_late_in_the_build_leaves_the_file_as_it_was(fresh, monkeypatc
                       len(bpy.data.collections))
 
 
-def test_the_operator_imports_several_files_and_reports_a_broken_one(fresh, tmp_path):
-    blender_addon.register()
-    try:
-        good = write(tmp_path, '[[objects]]\ntype = "sphere"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\n'
-                     .replace("[[objects.children]]", "[[objects]]"), "good.toml")
-        other = write(tmp_path, EMPTY["disjoint-intersection"], "other.toml")
-        result = bpy.ops.import_scene.raymarch(directory=str(tmp_path), files=[{"name": "good.toml"},
-                                                                               {"name": "other.toml"}])
-        assert result == {"FINISHED"}
-        assert {c.get(build.SOURCE) for c in bpy.data.collections} == {str(good), str(other)}
-        bad = write(tmp_path, '[[objects]]\ntype = "sphere"\nradius = 1.0\n', "bad.toml")
-        before = (len(bpy.data.objects), len(bpy.data.collections), fresh.render.resolution_x)
-        with pytest.raises(RuntimeError, match=r"bad.toml: objects\[0\].center"):
-            bpy.ops.import_scene.raymarch(filepath=str(bad))
-        assert before == (len(bpy.data.objects), len(bpy.data.collections), fresh.render.resolution_x)
-        assert hasattr(bpy.types, "IO_FH_raymarch") and bpy.types.IO_FH_raymarch.bl_file_extensions == ".toml"
-    finally:
-        blender_addon.unregister()
-
-
 def render(bl_scene, path: Path, samples: int = 1) -> list[float]:
     bl_scene.render.engine = "CYCLES"
     bl_scene.cycles.device = "CPU"
@@ -169,7 +124,7 @@ def render(bl_scene, path: Path, samples: int = 1) -> list[float]:
     bl_scene.cycles.use_denoising = False
     bl_scene.render.image_settings.file_format = "PNG"
     bl_scene.render.filepath = str(path)
-    bpy.ops.render.render(write_still=True)
+    bpy.ops.render.render(write_still=True, scene=bl_scene.name)
     image = bpy.data.images.load(str(path))
     pixels = list(image.pixels)
     bpy.data.images.remove(image)
@@ -182,8 +137,7 @@ def test_debug_shadings_render_as_the_marcher_shows_them(fresh, tmp_path, shadin
     path = tmp_path / "debug.toml"
     path.write_text(HEAD.replace("[render]\n", f'[render]\nshading = "{shading}"\n') +
                     '[[objects]]\ntype = "sphere"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\n')
-    build.import_scene(path, fresh)
-    pixels = render(fresh, tmp_path / "out.png")
+    pixels = render(scene_of(build.import_scene(path, fresh)), tmp_path / "out.png")
     k = (12 * 32 + 16) * 4
     corner = pixels[0:3]
     expected = [round(255 * (c * 12.92 if c <= 0.0031308 else 1.055 * c ** (1 / 2.4) - 0.055)) for c in centre]
