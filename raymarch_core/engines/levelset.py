@@ -194,6 +194,22 @@ TURNED = [np.linalg.det(np.array([CUBE[t[m]] - CUBE[t[0]] for m in (1, 2, 3)])) 
 """Which of the six tetrahedra are of negative orientation: their triangles face the other way."""
 
 
+def _edge_table() -> tuple[np.ndarray, np.ndarray]:
+    """TRIANGLES as arrays, for one lookup per tetrahedron instead of a pass per sign pattern:
+    the triangle count of each pattern, and [pattern, turned, triangle, vertex] -> (inside
+    corner, outside corner), a turned tetrahedron's triangles in the reverse order."""
+    count = np.array([len(t) for t in TRIANGLES], dtype=np.int8)
+    table = np.zeros((16, 2, 2, 3, 2), dtype=np.intp)
+    for code, triangles in enumerate(TRIANGLES):
+        for k, triangle in enumerate(triangles):
+            table[code, 0, k] = triangle
+            table[code, 1, k] = triangle[::-1]
+    return count, table
+
+
+TRIANGLE_COUNT, EDGE_TABLE = _edge_table() if np is not None else (None, None)
+
+
 def march(values: np.ndarray, lo: np.ndarray, step: np.ndarray):
     """Marching tetrahedra over the grid ``values`` (f > 0 outside), padded by one point of
     outside each way: (the edges that change sign, (m, 2) flat indices into the padded grid,
@@ -218,23 +234,25 @@ def march(values: np.ndarray, lo: np.ndarray, step: np.ndarray):
     ins = inside.ravel()[tets]
     code = ins[:, 0] + 2 * ins[:, 1] + 4 * ins[:, 2] + 8 * ins[:, 3]
     directions = np.array(sorted((dx * shape[1] + dy) * shape[2] + dz for dx, dy, dz in CORNERS[1:]))
-    turned = np.tile(np.array(TURNED), len(flat))
+    turned = np.tile(np.array(TURNED, dtype=np.intp), len(flat))
     starts, ends = [], []
-    for c in range(1, 15):
-        chosen = code == c
-        for triangle in TRIANGLES[c]:
-            for flipped in (False, True):
-                rows = tets[chosen & (turned == flipped)]
-                order = triangle[::-1] if flipped else triangle
-                starts.append(np.stack([rows[:, a] for a, _ in order], axis=1))
-                ends.append(np.stack([rows[:, b] for _, b in order], axis=1))
+    for slot in (0, 1):  # a tetrahedron's first triangle, then the second of those with two
+        chosen = np.flatnonzero(TRIANGLE_COUNT[code] > slot)
+        corners = EDGE_TABLE[code[chosen], turned[chosen], slot]  # (m, 3, 2)
+        rows = tets[chosen]
+        starts.append(np.take_along_axis(rows, corners[:, :, 0], axis=1))
+        ends.append(np.take_along_axis(rows, corners[:, :, 1], axis=1))
     starts, ends = np.concatenate(starts), np.concatenate(ends)
     low, high = np.minimum(starts, ends), np.maximum(starts, ends)
-    keys = low * 7 + np.searchsorted(directions, high - low)  # one number per grid edge
+    direction = np.zeros(int(directions[-1]) + 1, dtype=np.int64)
+    direction[directions] = np.arange(7)
+    keys = low * 7 + direction[high - low]  # one number per grid edge
     used = np.zeros(v.size * 7, dtype=bool)
     used[keys.ravel()] = True
     edge_keys = np.flatnonzero(used)
-    tri_edges = np.searchsorted(edge_keys, keys)
+    number = np.empty(v.size * 7, dtype=np.int64)  # a grid edge's number among those used
+    number[edge_keys] = np.arange(len(edge_keys))
+    tri_edges = number[keys]
     first = np.zeros(len(edge_keys), dtype=np.int64)
     second = np.zeros(len(edge_keys), dtype=np.int64)
     first[tri_edges.ravel()] = starts.ravel()  # the inside end
