@@ -84,3 +84,50 @@ def test_a_forked_worker_takes_the_pure_path():
         os._exit(0 if not levelset.available() else 1)
     _, status = os.waitpid(pid, 0)
     assert os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0
+
+
+def closed_and_oriented(triangles) -> bool:
+    """Every edge in exactly two triangles, once each way: a closed, consistently facing surface."""
+    from collections import Counter
+
+    directed = Counter((int(a), int(b)) for t in triangles for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0])))
+    return all(n == 1 and directed.get((b, a)) == 1 for (a, b), n in directed.items())
+
+
+@pytest.mark.parametrize("seed", range(1, 9))
+def test_marching_cubes_closes_any_sign_pattern_even_noise(seed):
+    """Noise makes every sign pattern and every ambiguous face, thin walls and gaps alike: the
+    table's face rule must still close the surface and face it out (manifold3d takes it)."""
+    import numpy as np
+
+    values = np.random.default_rng(seed).normal(size=(9, 8, 7)).astype(np.float32)
+    pairs, t, triangles, rings, (shape, lo, step) = levelset.march(values, np.zeros(3), np.full(3, 0.1))
+    assert len(triangles) > 200 and closed_and_oriented(triangles)
+    assert len(rings) > 0, "noise needs the centre vertices too"
+    a, b = levelset._corner(pairs[:, 0], shape, lo, step), levelset._corner(pairs[:, 1], shape, lo, step)
+    vertices = levelset.positions(a, b, t, rings)
+    solid = m3d.Manifold(m3d.Mesh(vert_properties=vertices, tri_verts=triangles.astype(np.uint32)))
+    assert solid.status() == m3d.Error.NoError and solid.volume() > 0.0  # facing out: a positive volume
+
+
+def test_every_cube_pattern_keeps_its_cuts_off_the_faces():
+    """Each of the 256 patterns, with each ambiguous face either way: its triangles use every
+    crossed edge, no edge of two triangles joins two cube edges of one face unless the face
+    pairs them (the neighbouring cube would draw it too), and each loop's boundary runs once."""
+    from collections import Counter
+
+    for code in range(256):
+        faces = [f for f in range(6) if levelset.AMBIGUOUS[code, f]]
+        for joined in range(1 << len(faces)):
+            mask = sum(1 << f for k, f in enumerate(faces) if joined >> k & 1)
+            triangles, centres = levelset.cube_triangles(code, mask)
+            crossed = {e for e, (a, b) in enumerate(levelset.CUBE_EDGES) if (code >> a & 1) != (code >> b & 1)}
+            assert {e for tri in triangles for e in tri if e < levelset.CENTRE} == crossed, (code, mask)
+            directed = Counter((a, b) for t in triangles for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0])))
+            assert max(directed.values(), default=1) == 1, (code, mask)
+            boundary = {(a, b) for a, b in directed if (b, a) not in directed}  # the loops' sides: the face pairs
+            inner = {(a, b) for a, b in directed if (b, a) in directed and a < b}
+            centre = levelset.CENTRE
+            assert all(a >= centre or b >= centre or not levelset.on_one_face(a, b) for a, b in inner), (code, mask)
+            assert all(a < centre and b < centre and levelset.on_one_face(a, b) for a, b in boundary), (code, mask)
+            assert len(centres) == len({t[2] for t in triangles if t[2] >= centre}), (code, mask)

@@ -1,5 +1,5 @@
 """A level set meshed in one batch: the gl engine's own generated distance evaluated on every
-grid point at once, then marching tetrahedra in numpy (mesh.MeshContext's fast path).
+grid point at once, then marching cubes in numpy (mesh.MeshContext's fast path).
 
 ``Manifold.level_set`` calls the pure-Python SDF once per grid point (and off the grid, to
 put each vertex on the surface): fine for the Blender add-on, which has neither numpy nor
@@ -8,13 +8,12 @@ moderngl, but a million calls for a grid of 100^3.  Here instead:
 1. **Evaluate.** The node's GLSL (``TreeWriter``, the shader the gl engine draws with) runs
    on a target of one pixel per grid point, the point computed from the pixel's index;
    the distances come back as one float32 array.
-2. **March.** Each cube of the grid is cut into the six tetrahedra around its main diagonal
-   (Kuhn's: neighbouring cubes share their faces' diagonals, so the surface closes).  A
-   tetrahedron whose corners change sign holds one triangle (one corner apart) or two (two
-   and two), with a vertex on each edge that changes sign, at the zero of the linear
-   interpolant.  Vertices are shared by their edge, so the mesh is one watertight manifold;
-   each triangle faces from the inside corner to the outside one (a table per sign pattern,
-   turned round in the three tetrahedra of negative orientation).
+2. **March.** A cube of the grid whose corners change sign holds up to five triangles (made
+   by ``cube_triangles`` from its sign pattern and, on an ambiguous face, the sign of the
+   face's centre, which both cubes that share the face read alike, so the surface closes), with a
+   vertex on each edge that changes sign, at the zero of the linear interpolant.  Vertices
+   are shared by their edge, so the mesh is one watertight manifold; each triangle faces
+   from the inside to the outside.
 3. **Refine.** Every vertex is moved along its edge by false position (regula falsi) with
    its distance, evaluated again in one batch, as manifold3d's level_set refines its own:
    REFINEMENTS rounds.
@@ -27,7 +26,7 @@ from __future__ import annotations
 
 import importlib.util
 import itertools
-from functools import lru_cache
+from functools import cache, lru_cache
 
 try:
     import numpy as np
@@ -153,68 +152,164 @@ def grid_of(bounds: tuple[float, ...], edge: float) -> tuple[np.ndarray, np.ndar
     return lo, size / (counts - 1), tuple(int(n) for n in counts)
 
 
-CORNERS = list(itertools.product((0, 1), repeat=3))  # (dx, dy, dz), x slowest
-TETRAHEDRA = [[0, *(sum(4 >> axis for axis in order[:m + 1]) for m in range(3))]
-              for order in itertools.permutations(range(3))]
-"""Kuhn's six tetrahedra of a cube, as corner numbers (4 dx + 2 dy + dz): from corner 0 along
-the axes in each order to corner 7."""
+CORNERS = list(itertools.product((0, 1), repeat=3))  # (dx, dy, dz), x slowest: corner 4 dx + 2 dy + dz
+BIT = (4, 2, 1)
+"""A corner number's bit for each axis."""
+CUBE_EDGES = [(a, a | BIT[axis]) for axis in range(3) for a in range(8) if not a & BIT[axis]]
+"""A cube's 12 edges as (low corner, high corner): the four along x, then y, then z."""
 
 
-def _triangle_table() -> list[list[list[tuple[int, int]]]]:
-    """For each of the 16 sign patterns of a tetrahedron's corners (bit i: corner i inside),
-    its triangles, each three (inside corner, outside corner) edges, facing from inside to
-    outside in a tetrahedron of positive orientation (det(c1 - c0, c2 - c0, c3 - c0) > 0)."""
-    corner = np.array([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)], dtype=float)
-    table = []
-    for code in range(16):
-        ins = [i for i in range(4) if code >> i & 1]
-        outs = [i for i in range(4) if not code >> i & 1]
-        if len(ins) in (0, 4):
-            triangles = []
-        elif len(ins) == 1:
-            triangles = [[(ins[0], o) for o in outs]]
-        elif len(ins) == 3:
-            triangles = [[(i, outs[0]) for i in ins]]
-        else:  # two and two: the quad a-c, a-d, b-d, b-c as two triangles
-            (a, b), (c, d) = ins, outs
-            triangles = [[(a, c), (a, d), (b, d)], [(a, c), (b, d), (b, c)]]
-        for k, triangle in enumerate(triangles):
-            mid = [0.5 * (corner[a] + corner[b]) for a, b in triangle]
-            outward = corner[triangle[0][1]] - corner[triangle[0][0]]
-            if np.dot(np.cross(mid[1] - mid[0], mid[2] - mid[0]), outward) < 0.0:
-                triangles[k] = triangle[::-1]
-        table.append(triangles)
+def _faces() -> list[list[int]]:
+    """A cube's six faces, each its four corners in cyclic order."""
+    faces = []
+    for axis in range(3):
+        u, w = [BIT[a] for a in range(3) if a != axis]
+        for side in (0, BIT[axis]):
+            faces.append([side, side | u, side | u | w, side | w])
+    return faces
+
+
+FACES = _faces()
+
+
+@cache
+def cube_triangles(code: int, joined: int = 0) -> tuple[tuple[tuple[int, int, int], ...], tuple[tuple[int, ...], ...]]:
+    """The triangles of a cube whose corners have the sign pattern ``code`` (bit c: corner c
+    inside), three vertices each, facing from inside to outside; and its centre vertices, each
+    the loop of cube edges it is the middle of.  A vertex is a cube edge (0-11), or CENTRE + k.
+
+    On each face the edges that change sign are paired: two join; four (an ambiguous face,
+    its inside corners diagonal) are paired to cut each inside corner off on its own, or,
+    where bit f of ``joined`` is set (the face's centre is inside, ``march``), each outside
+    corner.  Either rule reads the face alone, so the two cubes that share a face pair its
+    edges alike and the surface closes.  Each crossed edge is on two faces, so the pairs chain
+    into loops; each loop is a polygon, turned to face out (its area vector along the
+    inside-to-outside direction, ``faces_out``) and cut into triangles (``triangulated``), or,
+    where no cut keeps off the faces, fanned round a vertex in its middle."""
+    number = {pair: k for k, pair in enumerate(CUBE_EDGES)}
+    inside = [bool(code >> c & 1) for c in range(8)]
+    links: dict[int, list[int]] = {}
+    for f, face in enumerate(FACES):
+        ring = [(face[i], face[(i + 1) % 4]) for i in range(4)]
+        crossed = [side for side in ring if inside[side[0]] != inside[side[1]]]
+        if len(crossed) == 4:
+            cut = (not inside[face[0]]) if joined >> f & 1 else inside[face[0]]  # cut off face[0] and face[2]?
+            pairs = [((face[i - 1], face[i]), (face[i], face[(i + 1) % 4])) for i in range(4) if (i % 2 == 0) == cut]
+        else:
+            pairs = [tuple(crossed)] if crossed else []
+        for pair in pairs:
+            e, g = (number[(min(side), max(side))] for side in pair)
+            links.setdefault(e, []).append(g)
+            links.setdefault(g, []).append(e)
+    triangles, centres, seen = [], [], set()
+    for first in sorted(links):
+        if first in seen:
+            continue
+        loop = [first, links[first][0]]
+        while True:
+            after = next(e for e in links[loop[-1]] if e != loop[-2])
+            if after == first:
+                break
+            loop.append(after)
+        seen.update(loop)
+        if not faces_out(loop[0], loop[1], inside):
+            loop.reverse()
+        inner = triangulated(tuple(loop))
+        if inner is None:  # every way across joins two edges of one face: a vertex in the middle
+            centre = CENTRE + len(centres)
+            centres.append(tuple(loop))
+            inner = [(loop[i], loop[(i + 1) % len(loop)], centre) for i in range(len(loop))]
+        triangles += inner
+    return tuple(triangles), tuple(centres)
+
+
+CENTRE = 12
+"""In a cube's triangles, 12 + k is its k-th centre vertex (``cube_triangles``)."""
+
+
+def faces_out(e: int, g: int, inside: list[bool]) -> bool:
+    """Whether a loop that runs from cube edge e to g, a pair on one face, turns round the
+    normal N of the surface (inside to outside) the right way: the patch, inside the cube, on
+    its left, that is the step along (-n_F) x N, n_F the face's outward normal.  On the face
+    N is the sum of the two edges' inside-to-outside directions."""
+    corner = np.array(CORNERS, dtype=float)
+    face = next(f for f in FACES if set(CUBE_EDGES[e]) <= set(f) and set(CUBE_EDGES[g]) <= set(f))
+    axis = next(a for a in range(3) if len({c & BIT[a] for c in face}) == 1)
+    n_face = np.zeros(3)
+    n_face[axis] = 1.0 if face[0] & BIT[axis] else -1.0
+    normal = np.zeros(3)
+    for a, b in (CUBE_EDGES[e], CUBE_EDGES[g]):
+        normal += (corner[b] - corner[a]) * (1.0 if inside[a] else -1.0)
+    step = corner[list(CUBE_EDGES[g])].mean(axis=0) - corner[list(CUBE_EDGES[e])].mean(axis=0)
+    return float(np.dot(step, np.cross(-n_face, normal))) > 0.0
+
+
+def on_one_face(e: int, g: int) -> bool:
+    """Whether two cube edges lie on a common face."""
+    return any(set(CUBE_EDGES[e]) <= set(face) and set(CUBE_EDGES[g]) <= set(face) for face in FACES)
+
+
+def triangulated(loop: tuple[int, ...]) -> list[tuple[int, int, int]] | None:
+    """A triangulation of the polygon ``loop`` none of whose diagonals joins two edges of one
+    face, or None.  Such a diagonal would lie on that face, where the neighbouring cube may
+    draw it too: four triangles on one edge.  The loop's own sides are the face's pairs, each
+    drawn once by each of the two cubes, so every edge of the mesh is in two triangles."""
+    n = len(loop)
+
+    def free(a: int, b: int) -> bool:
+        return b - a == 1 or (a, b) == (0, n - 1) or not on_one_face(loop[a], loop[b])
+
+    @cache
+    def across(i: int, j: int):  # the polygon loop[i..j], closed by the side or chord (i, j)
+        if j - i < 2:
+            return ()
+        for k in range(i + 1, j):
+            if free(i, k) and free(k, j):
+                left, right = across(i, k), across(k, j)
+                if left is not None and right is not None:
+                    return (*left, (loop[i], loop[k], loop[j]), *right)
+        return None
+
+    found = across(0, n - 1)
+    return None if found is None else list(found)
+
+
+def _ambiguous() -> np.ndarray:
+    """[pattern, face]: whether the face's inside corners are diagonal (four crossed edges)."""
+    table = np.zeros((256, 6), dtype=bool)
+    for code in range(256):
+        for f, face in enumerate(FACES):
+            signs = [code >> c & 1 for c in face]
+            table[code, f] = signs[0] == signs[2] != signs[1] == signs[3]
     return table
 
 
-TRIANGLES = _triangle_table() if np is not None else []
-CUBE = [np.array([dx, dy, dz]) for dx, dy, dz in CORNERS] if np is not None else []
-TURNED = [np.linalg.det(np.array([CUBE[t[m]] - CUBE[t[0]] for m in (1, 2, 3)])) < 0.0 for t in TETRAHEDRA] \
-    if np is not None else []
-"""Which of the six tetrahedra are of negative orientation: their triangles face the other way."""
+AMBIGUOUS = _ambiguous() if np is not None else None
 
 
-def _edge_table() -> tuple[np.ndarray, np.ndarray]:
-    """TRIANGLES as arrays, for one lookup per tetrahedron instead of a pass per sign pattern:
-    the triangle count of each pattern, and [pattern, turned, triangle, vertex] -> (inside
-    corner, outside corner), a turned tetrahedron's triangles in the reverse order."""
-    count = np.array([len(t) for t in TRIANGLES], dtype=np.int8)
-    table = np.zeros((16, 2, 2, 3, 2), dtype=np.intp)
-    for code, triangles in enumerate(TRIANGLES):
-        for k, triangle in enumerate(triangles):
-            table[code, 0, k] = triangle
-            table[code, 1, k] = triangle[::-1]
-    return count, table
-
-
-TRIANGLE_COUNT, EDGE_TABLE = _edge_table() if np is not None else (None, None)
+def triangle_table(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For each key (pattern x 64 + joined faces): its triangle count, [key, triangle] -> its
+    three vertices (``cube_triangles``), its centre count, and [key, centre] -> the cube edges
+    of its loop (-1 past the loop's end)."""
+    shapes = [cube_triangles(int(key) >> 6, int(key) & 63) for key in keys]
+    count = np.array([len(t) for t, _ in shapes], dtype=np.int64)
+    centres = np.array([len(c) for _, c in shapes], dtype=np.int64)
+    edges = np.zeros((len(keys), max(int(count.max(initial=0)), 1), 3), dtype=np.int64)
+    loops = np.full((len(keys), max(int(centres.max(initial=0)), 1), 12), -1, dtype=np.int64)
+    for k, (triangles, middles) in enumerate(shapes):
+        if triangles:
+            edges[k, :len(triangles)] = triangles
+        for m, loop in enumerate(middles):
+            loops[k, m, :len(loop)] = loop
+    return count, edges, centres, loops
 
 
 def march(values: np.ndarray, lo: np.ndarray, step: np.ndarray):
-    """Marching tetrahedra over the grid ``values`` (f > 0 outside), padded by one point of
+    """Marching cubes over the grid ``values`` (f > 0 outside), padded by one point of
     outside each way: (the edges that change sign, (m, 2) flat indices into the padded grid,
-    the inside end first; their linear zero's t from it; triangles (k, 3) of edge numbers,
-    facing out; the padded grid's shape, low corner and step)."""
+    the inside end first; their linear zero's t from it; triangles (k, 3) of vertex numbers,
+    facing out, a crossed edge's number or, past them, a centre's; each centre's loop of
+    vertex numbers, -1 past its end; the padded grid's shape, low corner and step)."""
     top = float(np.abs(values).max()) + 1.0
     v = np.pad(values, 1, constant_values=top)  # outside beyond the box: the surface closes
     lo = lo - step
@@ -222,45 +317,75 @@ def march(values: np.ndarray, lo: np.ndarray, step: np.ndarray):
     flat_v = v.ravel()
     inside = v < 0.0
     cells = tuple(n - 1 for n in shape)
-    count = inside[:-1, :-1, :-1].astype(np.int8)
-    for dx, dy, dz in CORNERS[1:]:  # how many of each cube's corners are inside
-        count = count + inside[dx:dx + cells[0], dy:dy + cells[1], dz:dz + cells[2]]
-    flat = np.flatnonzero(((count > 0) & (count < 8)).ravel())
-    i, rest = np.divmod(flat, cells[1] * cells[2])
+    code = np.zeros(cells, dtype=np.int16)
+    for c, (dx, dy, dz) in enumerate(CORNERS):
+        code |= inside[dx:dx + cells[0], dy:dy + cells[1], dz:dz + cells[2]].astype(np.int16) << c
+    code = code.ravel()
+    cubes = np.flatnonzero((code > 0) & (code < 255))
+    code = code[cubes]
+    i, rest = np.divmod(cubes, cells[1] * cells[2])
     j, k = np.divmod(rest, cells[2])
-    flat = (i * shape[1] + j) * shape[2] + k  # the cube's low corner, in the padded grid
-    offsets = np.array([(dx * shape[1] + dy) * shape[2] + dz for dx, dy, dz in CORNERS])
-    tets = (flat[:, None] + offsets[None, :])[:, np.array(TETRAHEDRA)].reshape(-1, 4)
-    ins = inside.ravel()[tets]
-    code = ins[:, 0] + 2 * ins[:, 1] + 4 * ins[:, 2] + 8 * ins[:, 3]
-    directions = np.array(sorted((dx * shape[1] + dy) * shape[2] + dz for dx, dy, dz in CORNERS[1:]))
-    turned = np.tile(np.array(TURNED, dtype=np.intp), len(flat))
-    starts, ends = [], []
-    for slot in (0, 1):  # a tetrahedron's first triangle, then the second of those with two
-        chosen = np.flatnonzero(TRIANGLE_COUNT[code] > slot)
-        corners = EDGE_TABLE[code[chosen], turned[chosen], slot]  # (m, 3, 2)
-        rows = tets[chosen]
-        starts.append(np.take_along_axis(rows, corners[:, :, 0], axis=1))
-        ends.append(np.take_along_axis(rows, corners[:, :, 1], axis=1))
-    starts, ends = np.concatenate(starts), np.concatenate(ends)
-    low, high = np.minimum(starts, ends), np.maximum(starts, ends)
-    direction = np.zeros(int(directions[-1]) + 1, dtype=np.int64)
-    direction[directions] = np.arange(7)
-    keys = low * 7 + direction[high - low]  # one number per grid edge
-    used = np.zeros(v.size * 7, dtype=bool)
-    used[keys.ravel()] = True
+    low = (i * shape[1] + j) * shape[2] + k  # each cube's low corner, in the padded grid
+    strides = (shape[1] * shape[2], shape[2], 1)
+    offsets = np.array([dx * strides[0] + dy * strides[1] + dz for dx, dy, dz in CORNERS])
+    # a grid edge's key: its low end's flat index x 3 + its axis; a cube edge's, from the cube's low corner
+    edge_key = np.array([offsets[a] * 3 + axis for axis in range(3) for a in range(8) if not a & BIT[axis]])
+    joined = np.zeros(len(code), dtype=np.int64)  # an ambiguous face whose centre is inside joins its inside corners
+    ambiguous = AMBIGUOUS[code]
+    for f, face in enumerate(FACES):
+        rows = np.flatnonzero(ambiguous[:, f])
+        if rows.size:
+            centre = flat_v[low[rows, None] + offsets[face]].sum(axis=1)
+            joined[rows] |= (centre < 0.0).astype(np.int64) << f
+    shapes, which = np.unique(code.astype(np.int64) * 64 + joined, return_inverse=True)
+    count, edges, centres, loops = triangle_table(shapes)
+    which = which.ravel()
+    count, centres = count[which], centres[which]
+    first_centre = np.cumsum(centres) - centres  # each cube's first centre, among all the centres
+    entries, owners = [], []
+    for slot in range(edges.shape[1]):  # each cube's first triangle, then its second, ...
+        chosen = np.flatnonzero(count > slot)
+        entries.append(edges[which[chosen], slot])
+        owners.append(chosen)
+    entries, owners = np.concatenate(entries), np.concatenate(owners)
+    grid_edge = entries < CENTRE
+    keys = low[owners, None] * 3 + edge_key[np.where(grid_edge, entries, 0)]
+    used = np.zeros(v.size * 3, dtype=bool)
+    used[keys[grid_edge]] = True
     edge_keys = np.flatnonzero(used)
-    number = np.empty(v.size * 7, dtype=np.int64)  # a grid edge's number among those used
+    number = np.empty(v.size * 3, dtype=np.int64)  # a grid edge's number among those used
     number[edge_keys] = np.arange(len(edge_keys))
-    tri_edges = number[keys]
-    first = np.zeros(len(edge_keys), dtype=np.int64)
-    second = np.zeros(len(edge_keys), dtype=np.int64)
-    first[tri_edges.ravel()] = starts.ravel()  # the inside end
-    second[tri_edges.ravel()] = ends.ravel()
+    middle = len(edge_keys) + first_centre[owners, None] + entries - CENTRE  # centres after the edges
+    tri_edges = np.where(grid_edge, number[np.where(grid_edge, keys, 0)], middle)
+    holders = np.flatnonzero(centres > 0)
+    rings = []  # each centre's loop, as vertex numbers (-1 past its end), in the centres' order
+    for m in range(loops.shape[1]):
+        cubes_m = holders[centres[holders] > m]
+        ring = loops[which[cubes_m], m]
+        rings.append((first_centre[cubes_m] + m, np.where(ring >= 0, number[low[cubes_m, None] * 3 +
+                                                                             edge_key[np.maximum(ring, 0)]], -1)))
+    order = np.concatenate([r[0] for r in rings]) if rings else np.zeros(0, dtype=np.int64)
+    ring_vertices = np.concatenate([r[1] for r in rings]) if rings else np.zeros((0, 12), dtype=np.int64)
+    ring_vertices = ring_vertices[np.argsort(order)]
+    base, axis = np.divmod(edge_keys, 3)
+    other = base + np.array(strides)[axis]
+    base_inside = inside.ravel()[base]
+    first, second = np.where(base_inside, base, other), np.where(base_inside, other, base)  # the inside end first
     pairs = np.stack([first, second], axis=1)
     va, vb = flat_v[first], flat_v[second]
     t_zero = va / (va - vb)
-    return pairs, t_zero, tri_edges, (shape, lo, step)
+    return pairs, t_zero, tri_edges, ring_vertices, (shape, lo, step)
+
+
+def positions(a: np.ndarray, b: np.ndarray, t: np.ndarray, rings: np.ndarray) -> np.ndarray:
+    """The mesh's vertices: each crossed edge's at t from its end a to b, then each centre at the
+    mean of its loop's."""
+    on_edges = a + t[:, None] * (b - a)
+    if not len(rings):
+        return on_edges.astype(np.float32)
+    present = rings >= 0
+    summed = (on_edges[np.maximum(rings, 0)] * present[:, :, None]).sum(axis=1)
+    return np.concatenate([on_edges, summed / present.sum(axis=1)[:, None]]).astype(np.float32)
 
 
 def _corner(index: np.ndarray, shape, lo, step) -> np.ndarray:
@@ -280,7 +405,7 @@ def level_set(m3d, node: Node, bounds: tuple[float, ...], edge: float):
     """The manifold of the node's zero set in the box (its own frame), meshed in one batch."""
     lo, step, counts = grid_of(bounds, edge)
     values = evaluate(node, grid=(lo, step, counts))
-    pairs, t, triangles, (shape, padded_lo, padded_step) = march(values, lo, step)
+    pairs, t, triangles, rings, (shape, padded_lo, padded_step) = march(values, lo, step)
     a, b = _corner(pairs[:, 0], shape, padded_lo, padded_step), _corner(pairs[:, 1], shape, padded_lo, padded_step)
     fa, fb = _end_values(values, pairs, shape)
     t0, t1 = np.zeros_like(t), np.ones_like(t)
@@ -291,6 +416,6 @@ def level_set(m3d, node: Node, bounds: tuple[float, ...], edge: float):
         t1, fb = np.where(below, t1, t), np.where(below, fb, f)
         span = fb - fa
         t = np.where(span > 0.0, t0 - fa * (t1 - t0) / np.where(span > 0.0, span, 1.0), t)
-    vertices = (a + t[:, None] * (b - a)).astype(np.float32)
+    vertices = positions(a, b, t, rings)
     return m3d.Manifold(m3d.Mesh(vert_properties=np.ascontiguousarray(vertices),
                                  tri_verts=np.ascontiguousarray(triangles.astype(np.uint32))))
