@@ -330,24 +330,12 @@ def march(values: np.ndarray, lo: np.ndarray, step: np.ndarray):
     offsets = np.array([dx * strides[0] + dy * strides[1] + dz for dx, dy, dz in CORNERS])
     # a grid edge's key: its low end's flat index x 3 + its axis; a cube edge's, from the cube's low corner
     edge_key = np.array([offsets[a] * 3 + axis for axis in range(3) for a in range(8) if not a & BIT[axis]])
-    joined = np.zeros(len(code), dtype=np.int64)  # an ambiguous face whose centre is inside joins its inside corners
-    ambiguous = AMBIGUOUS[code]
-    for f, face in enumerate(FACES):
-        rows = np.flatnonzero(ambiguous[:, f])
-        if rows.size:
-            centre = flat_v[low[rows, None] + offsets[face]].sum(axis=1)
-            joined[rows] |= (centre < 0.0).astype(np.int64) << f
-    shapes, which = np.unique(code.astype(np.int64) * 64 + joined, return_inverse=True)
-    count, edges, centres, loops = triangle_table(shapes)
+    shapes, which = np.unique(code.astype(np.int64) * 64 + _joined(code, low, flat_v, offsets), return_inverse=True)
+    table = triangle_table(shapes)
     which = which.ravel()
-    count, centres = count[which], centres[which]
+    centres = table[2][which]
     first_centre = np.cumsum(centres) - centres  # each cube's first centre, among all the centres
-    entries, owners = [], []
-    for slot in range(edges.shape[1]):  # each cube's first triangle, then its second, ...
-        chosen = np.flatnonzero(count > slot)
-        entries.append(edges[which[chosen], slot])
-        owners.append(chosen)
-    entries, owners = np.concatenate(entries), np.concatenate(owners)
+    entries, owners = _entries(table[0][which], table[1], which)
     grid_edge = entries < CENTRE
     keys = low[owners, None] * 3 + edge_key[np.where(grid_edge, entries, 0)]
     used = np.zeros(v.size * 3, dtype=bool)
@@ -357,16 +345,8 @@ def march(values: np.ndarray, lo: np.ndarray, step: np.ndarray):
     number[edge_keys] = np.arange(len(edge_keys))
     middle = len(edge_keys) + first_centre[owners, None] + entries - CENTRE  # centres after the edges
     tri_edges = np.where(grid_edge, number[np.where(grid_edge, keys, 0)], middle)
-    holders = np.flatnonzero(centres > 0)
-    rings = []  # each centre's loop, as vertex numbers (-1 past its end), in the centres' order
-    for m in range(loops.shape[1]):
-        cubes_m = holders[centres[holders] > m]
-        ring = loops[which[cubes_m], m]
-        rings.append((first_centre[cubes_m] + m, np.where(ring >= 0, number[low[cubes_m, None] * 3 +
-                                                                             edge_key[np.maximum(ring, 0)]], -1)))
-    order = np.concatenate([r[0] for r in rings]) if rings else np.zeros(0, dtype=np.int64)
-    ring_vertices = np.concatenate([r[1] for r in rings]) if rings else np.zeros((0, 12), dtype=np.int64)
-    ring_vertices = ring_vertices[np.argsort(order)]
+    ring_vertices = _rings(centres, first_centre, table[3], which, lambda cubes, ring: number[
+        low[cubes, None] * 3 + edge_key[ring]])
     base, axis = np.divmod(edge_keys, 3)
     other = base + np.array(strides)[axis]
     base_inside = inside.ravel()[base]
@@ -375,6 +355,43 @@ def march(values: np.ndarray, lo: np.ndarray, step: np.ndarray):
     va, vb = flat_v[first], flat_v[second]
     t_zero = va / (va - vb)
     return pairs, t_zero, tri_edges, ring_vertices, (shape, lo, step)
+
+
+def _joined(code: np.ndarray, low: np.ndarray, flat_v: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Each cube's ambiguous faces whose centre (the mean of its corners) is inside, as bits."""
+    joined = np.zeros(len(code), dtype=np.int64)
+    ambiguous = AMBIGUOUS[code]
+    for f, face in enumerate(FACES):
+        rows = np.flatnonzero(ambiguous[:, f])
+        if rows.size:
+            centre = flat_v[low[rows, None] + offsets[face]].sum(axis=1)
+            joined[rows] |= (centre < 0.0).astype(np.int64) << f
+    return joined
+
+
+def _entries(count: np.ndarray, edges: np.ndarray, which: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every cube's triangles as (k, 3) table vertices, and the cube each belongs to: each cube's
+    first triangle, then the second of those with two, and so on."""
+    entries, owners = [], []
+    for slot in range(edges.shape[1]):
+        chosen = np.flatnonzero(count > slot)
+        entries.append(edges[which[chosen], slot])
+        owners.append(chosen)
+    return np.concatenate(entries), np.concatenate(owners)
+
+
+def _rings(centres: np.ndarray, first_centre: np.ndarray, loops: np.ndarray, which: np.ndarray,
+           vertex_of) -> np.ndarray:
+    """Each centre's loop as vertex numbers (-1 past its end), in the centres' order;
+    ``vertex_of(cubes, cube_edges)`` numbers those cubes' edges."""
+    holders = np.flatnonzero(centres > 0)
+    found, order = [np.zeros((0, 12), dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
+    for m in range(loops.shape[1]):
+        cubes = holders[centres[holders] > m]
+        ring = loops[which[cubes], m]
+        found.append(np.where(ring >= 0, vertex_of(cubes, np.maximum(ring, 0)), -1))
+        order.append(first_centre[cubes] + m)
+    return np.concatenate(found)[np.argsort(np.concatenate(order))]
 
 
 def positions(a: np.ndarray, b: np.ndarray, t: np.ndarray, rings: np.ndarray) -> np.ndarray:
