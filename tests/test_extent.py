@@ -20,9 +20,11 @@ from raymarch_core.nodes import Node, slack_of
 
 TOLERANCE = 0.01
 """The meshes' tolerance (absolute: the test's context has reach 1)."""
-ALLOWED = 4.0 * TOLERANCE
-"""How far a mesh's extent may differ from the solid's: the tolerance either way, and a level
-set's grid spacing (4 tolerances) at a sharp tip, which the grid cuts (a bent cone's apex)."""
+ALLOWED = 3.0 ** 0.5 * 4.0 * TOLERANCE
+"""How far a mesh's extent may differ from the solid's: the tolerance either way, and at a sharp
+tip, which the grid cuts (a bent cone's apex), a level set's grid cell: marching cubes puts its
+vertices on the cells' edges only, so a tip inside a cell of side 4 tolerances is cut off by up
+to the cell's diagonal (the bent cone's: 1.03 cells along +y)."""
 HIT = 1e-5
 
 
