@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import subprocess
 import sys
 import tempfile
@@ -25,7 +24,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from reference_speed import machine  # noqa: E402
+
 from raymarch_core.image import read_image  # noqa: E402
+from raymarch_core.limits import parse_size  # noqa: E402
 
 SCENES = ["lesson3/shadows", "lesson3/soft_shadows", "lesson5/sphere_difference_cube"]
 BLENDER_SIDE = """
@@ -54,10 +56,9 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=16)
     parser.add_argument("--markdown")
     args = parser.parse_args()
-    width, height = args.size.split("x")
+    width, height = parse_size(args.size)
     blender = os.environ.get("RAYMARCH_BLENDER_PYTHON") or str(ROOT / ".venv-blender" / "bin" / "python")
-    lines = [f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python "
-             f"{platform.python_version()}; Cycles on the CPU, {args.samples} samples a pass, {args.size}.", "",
+    lines = [f"Machine: {machine()}; Cycles on the CPU, {args.samples} samples a pass, {args.size}.", "",
              "| scene | imported into | mean /255 | over 8/255 |", "|---|---|---:|---:|"]
     with tempfile.TemporaryDirectory() as scratch:
         for name in SCENES:
@@ -67,8 +68,8 @@ def main() -> None:
                             "--engine", "gl", "--size", args.size], check=True, capture_output=True)
             for into, what in (("AUTO", "its own scene (the default)"), ("CURRENT", "the startup scene")):
                 out = Path(scratch) / f"{into}.png"
-                subprocess.run([blender, "-c", BLENDER_SIDE, str(ROOT), str(scene), into, str(out), width, height,
-                                str(args.samples)], check=True, capture_output=True)
+                subprocess.run([blender, "-c", BLENDER_SIDE, str(ROOT), str(scene), into, str(out), str(width),
+                                str(height), str(args.samples)], check=True, capture_output=True)
                 d = np.abs(pixels(reference) - pixels(out))
                 lines.append(f"| {name} | {what} | {d.mean():.2f} | {100 * (d.max(axis=2) > 8).mean():.1f}% |")
                 print(lines[-1], flush=True)

@@ -377,12 +377,11 @@ CYCLES_KEYS = ("max_bounces", "diffuse_bounces", "glossy_bounces", "transmission
 
 
 class Made:
-    """Every datablock built so far, to remove them all if the import fails, and the names
-    they were made with, to give them back once the previous import is gone."""
+    """Every datablock built so far, to remove them all if the import fails; each carries the
+    name it was made with (NAME), to give back once the previous import is gone."""
 
     def __init__(self) -> None:
         self.blocks: list = []
-        self.names: list[tuple[object, str]] = []
 
     def new(self, store, name: str, *args):
         """``store.new(name, *args)``, recorded with the name asked for (Blender adds .001 if taken)."""
@@ -390,20 +389,17 @@ class Made:
 
     def add(self, block, name: str | None = None):
         self.blocks.append(block)
-        self.names.append((block, name or block.name))
         block[NAME] = name or block.name
         return block
 
     def rename(self, block, name: str) -> None:
         block.name = name
         block[NAME] = name
-        self.names.append((block, name))
 
     def discard(self, obj) -> None:
         """Remove an object and its mesh now (an empty result the user chose to skip)."""
         data = obj.data
         self.blocks = [b for b in self.blocks if b is not obj and b is not data]
-        self.names = [(b, n) for b, n in self.names if b is not obj and b is not data]
         bpy.data.objects.remove(obj)
         bpy.data.meshes.remove(data)
 
@@ -411,8 +407,9 @@ class Made:
         """Each block the name its predecessor in the previous import had (``previous``: by type and
         the name it was made with), or the name it was made with: a re-import built them while the
         old blocks still had those names."""
-        for block, name in self.names:
+        for block in self.blocks:
             try:
+                name = block[NAME]
                 wanted = previous.get((type(block).__name__, name), name)
                 if block.name != wanted:
                     block.name = wanted
@@ -434,7 +431,6 @@ class Made:
                     store.remove(block)
                     break
         self.blocks.clear()
-        self.names.clear()
 
 
 def object_from_manifold(name: str, solid, collection, made: Made):
