@@ -6,7 +6,9 @@ the full still frame and a drag frame, side by side, and the CPU an idle window 
 Starts Xvfb (Mesa llvmpipe renders the window's GL), runs the preview with
 ``--benchmark N`` (full frames) and ``--benchmark-drag N`` (every frame a drag step, at
 the drag's lower resolution) on every lesson scene (the scene pass, the display pass
-and the overlay, drawn and finished), and prints the median frame time of each; then
+and the overlay, drawn and finished), and prints the median frame time of each (an
+anti-aliased scene's still frame adds one pass: the time until every pass is in is its
+own column); then
 opens one window, leaves it idle for 5 s and reads its CPU time from /proc.  With
 --baseline DIR (another checkout, e.g. a git worktree of an older commit), its still
 frame is measured too, in the same run.
@@ -41,26 +43,27 @@ def main() -> None:
     time.sleep(1.0)
     env = dict(os.environ, DISPLAY=f":{number}")
     lines = [f"Machine: {machine()}; Xvfb, Mesa llvmpipe.", "",
-             "| scene | still frame (median) | fps | drag frame (median) | at | fps |"
+             "| scene | still frame (median) | fps | anti-aliased picture complete | drag frame (median) | at | fps |"
              + (" baseline still frame | fps |" if args.baseline else ""),
-             "|---|---:|---:|---:|---|---:|" + ("---:|---:|" if args.baseline else "")]
+             "|---|---:|---:|---:|---:|---|---:|" + ("---:|---:|" if args.baseline else "")]
 
-    def frame(path: Path, option: str, root: Path = ROOT) -> tuple[float, str]:
+    def frame(path: Path, option: str, root: Path = ROOT) -> tuple[float, str, float | None]:
         out = subprocess.run([sys.executable, "-m", "raymarch_core", "preview", str(path), "--size", "640x480",
                               option, str(args.frames), "-o", "/tmp/preview-bench"],
                              env=dict(env, PYTHONPATH=str(root)), cwd=root, capture_output=True, text=True,
                              timeout=300).stdout
         found = re.search(r"frame time ([\d.]+) ms mean, ([\d.]+) ms median over \d+ frames at (\S+)", out)
-        return float(found.group(2)), found.group(3)
+        whole = re.search(r"anti-aliased picture .* complete in ([\d.]+) ms", out)
+        return float(found.group(2)), found.group(3), float(whole.group(1)) if whole else None
 
     try:
         for path in scenes_of(args.lessons):
-            still, _ = frame(path, "--benchmark")
-            drag, size = frame(path, "--benchmark-drag")
-            lines.append(f"| {path.parent.name}/{path.stem} | {still:.1f} ms | {1000 / still:.0f} | {drag:.1f} ms | "
-                         f"{size} | {1000 / drag:.0f} |")
+            still, _, whole = frame(path, "--benchmark")
+            drag, size, _ = frame(path, "--benchmark-drag")
+            lines.append(f"| {path.parent.name}/{path.stem} | {still:.1f} ms | {1000 / still:.0f} | "
+                         f"{f'{whole:.0f} ms' if whole else ''} | {drag:.1f} ms | {size} | {1000 / drag:.0f} |")
             if args.baseline:
-                old, _ = frame(path, "--benchmark", Path(args.baseline))
+                old, _, _ = frame(path, "--benchmark", Path(args.baseline))
                 lines[-1] += f" {old:.1f} ms | {1000 / old:.0f} |"
             print(lines[-1], flush=True)
         lines += ["", idle(env)]

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from math import cos, prod, radians, sin, sqrt
+from math import cos, floor, prod, radians, sin, sqrt
 from typing import ClassVar
 
 from . import axes
@@ -456,14 +456,16 @@ class Turn(Unary):
     def distance(self, children: tuple[SDF, ...], stretch: Callable[[float], float] | None = None) -> SDF:
         """``stretch``: L(rho) in place of the node's own (lesson 6's check puts the learner's there)."""
         f, turn, region, split = children[0], self.turned(), self.region().distance(), axes.split(self.axis)
-        rho_max, stretch, divide = self.reach()[0], stretch or self.stretch, self.divide
+        rho_max, divide = self.reach()[0], self.divide
+        inside = self.stretch(rho_max) if stretch is None else None  # L(rho_max), the same at every point inside
+        stretch = stretch or self.stretch
 
         def turned(x: float, y: float, z: float) -> float:
-            a, b, _ = split(x, y, z)
-            rho = sqrt(a * a + b * b)
             value = f(*turn(x, y, z))
             if divide:
-                value /= stretch(rho if rho > rho_max else rho_max)
+                a, b, _ = split(x, y, z)
+                rho = sqrt(a * a + b * b)
+                value /= stretch(rho) if rho > rho_max else (inside if inside is not None else stretch(rho_max))
             outside = region(x, y, z)
             return value if value > outside else outside
 
@@ -707,31 +709,13 @@ class Repeat(Unary):
         return float(prod(self.cells_per_axis()))
 
     def distance(self, children: tuple[SDF, ...]) -> SDF:
-        from itertools import product
-        from math import floor
-
-        f, cells = children[0], self.cells()
-
-        def candidates(x: float, s: float, a: float, b: float, limit: int) -> range:
-            first, last = floor((x - b) / s + 0.5), floor((x - a) / s + 0.5)
-            if limit >= 0:
-                first, last = min(max(first, -limit), limit), min(max(last, -limit), limit)
-            return range(first, last + 1)
-
-        def repeated(x: float, y: float, z: float) -> float:
-            p = (x, y, z)
-            ranges = [[(k, j * s) for j in candidates(p[k], s, a, b, limit)] for k, s, a, b, limit in cells]
-            best = 1e30
-            for pick in product(*ranges):
-                q = [x, y, z]
-                for k, shift in pick:
-                    q[k] -= shift
-                d = f(q[0], q[1], q[2])
-                if d < best:
-                    best = d
-            return best
-
-        return repeated
+        """The min over the cells, one repeated axis at a time: the cells an axis may need
+        depend on that coordinate alone, so the min over the grid's cells is the min over
+        the first axis's cells of the min over the next axis's, and so on."""
+        f = children[0]
+        for k, s, a, b, limit in reversed(self.cells()):
+            f = _repeated_along(f, k, s, a, b, limit)
+        return f
 
     def sample(self, children: tuple, material: int):
         """The distance closure over the child's samples, keeping the nearest copy's material."""
@@ -858,6 +842,28 @@ class Repeat(Unary):
             shifted = tuple(o[k] - offset[k] for k in range(3))
             out = analytic.union(out, analytic.spans_of(child, shifted, d, obj))
         return out
+
+
+def _repeated_along(f: SDF, k: int, s: float, a: float, b: float, limit: int) -> SDF:
+    """Repeat.distance along axis k alone: the min of f over the copies shifted by j * s,
+    j from round((h - b) / s) to round((h - a) / s), clamped to -limit .. limit (limit -1:
+    no clamp), h the point's coordinate k."""
+
+    def repeated(x: float, y: float, z: float) -> float:
+        h = x if k == 0 else (y if k == 1 else z)
+        first, last = floor((h - b) / s + 0.5), floor((h - a) / s + 0.5)
+        if limit >= 0:
+            first = -limit if first < -limit else (limit if first > limit else first)
+            last = -limit if last < -limit else (limit if last > limit else last)
+        best = 1e30
+        for j in range(first, last + 1):
+            shift = j * s
+            d = f(x - shift, y, z) if k == 0 else (f(x, y - shift, z) if k == 1 else f(x, y, z - shift))
+            if d < best:
+                best = d
+        return best
+
+    return repeated
 
 
 def _remember(sample: tuple[float, int], best: list) -> float:

@@ -196,6 +196,14 @@ def test_a_limited_repeat_is_the_union_of_its_copies():
                     union_of_copies(ball, offsets))
 
 
+def test_a_repeat_on_all_three_axes_is_the_union_of_its_27_copies():
+    """Repeat.distance takes one axis at a time (x, then y, then z): each axis's branch."""
+    box = {"type": "box", "center": [0.05, -0.1, 0.1], "half_size": [0.2, 0.15, 0.25]}
+    offsets = [(i * 0.7, j * 0.6, k * 0.9) for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)]
+    same_everywhere({"type": "repeat", "period": [0.7, 0.6, 0.9], "limit": [1, 1, 1], "children": [box]},
+                    union_of_copies(box, offsets))
+
+
 def test_a_repeat_finds_the_nearest_copy_even_off_centre_or_too_wide():
     """The cell a point is in does not always hold its nearest copy: a child off the cell's
     centre, or wider than the cell, is nearer from the next one."""

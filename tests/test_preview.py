@@ -145,8 +145,13 @@ def test_preview_window_keys_mouse_reload_and_saved_view(display, tmp_path):
         assert close_to(default, headless(scene)) <= 0.001, "the window shows what --engine gl renders"
 
         window.key("a")  # anti-aliasing on: 4 x 4 passes, as render_gl averages them
-        smooth = window.shot()
-        assert close_to(smooth, headless(scene.with_render(samples=4))) <= 0.002
+        # the window adds one pass a frame until all 16 are in, then keeps the picture: as
+        # shown (below the text strip), before P draws anything, it is the full average
+        shown = window.shot(window=True)
+        smooth = read_image(window.out / f"shot-{window.shots}.png")[0].astype(int)
+        averaged = headless(scene.with_render(samples=4))
+        assert close_to(shown[20:], averaged[20:]) <= 0.002, "the window shows every pass, averaged"
+        assert close_to(smooth, averaged) <= 0.002
         assert close_to(smooth, default) > 0.005, "the edges are smoothed"
         window.key("a")  # and off again
         assert close_to(window.shot(), default) == 0.0

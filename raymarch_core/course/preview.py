@@ -20,7 +20,9 @@ A frame is drawn only when something changed (a key, the mouse, the window's siz
 scene file): an idle window draws nothing and sleeps between looks at its events.
 While the mouse drags, frames are drawn at a lower resolution, chosen from the last
 full frame's time to hold 60 frames a second but never below half the window's size
-on each side; once the mouse stops, the full frame follows.
+on each side; once the mouse stops, the full frame follows.  With anti-aliasing, the
+still frame adds the sub-pixel passes that fit in a 30th of a second, a frame at a time,
+until all are in (a drag frame is one pass).
 """
 
 from __future__ import annotations
@@ -113,6 +115,8 @@ class Preview(mglw.WindowConfig):
 
     FRAME_BUDGET = 1.0 / 60.0
     """The frame time a drag aims for."""
+    STILL_BUDGET = 1.0 / 30.0
+    """The frame time an anti-aliased still frame aims for: as many passes as fit, at least one."""
     SETTLE = 0.15
     """Seconds without a drag event after which the full frame is drawn."""
 
@@ -143,6 +147,12 @@ class Preview(mglw.WindowConfig):
         self.pixel_seconds = 0.0  # the last frame's time per pixel
         self.drawn = 0
         self.looked_at_file = 0.0
+        self.passes = 0  # the anti-aliasing passes added into the target for `picture`
+        self.picture: tuple | None = None  # what those passes drew: (scene, precision)
+        self.aa_started = 0.0  # when the first of them was drawn (perf_counter seconds)
+        self.aa_times: list[float] = []  # benchmark: seconds from the first pass to the last
+        self.drawn_passes = 0  # the passes this frame added
+        self.pass_seconds = 0.0  # the last still frame's time per pass
 
     # --- the scene -----------------------------------------------------------------
     def reload(self) -> None:
@@ -177,7 +187,13 @@ class Preview(mglw.WindowConfig):
                     self.changed = True
             except OSError:
                 pass
-        return self.changed or bool(self.benchmark_frames) or (self.reduced and not self.dragging())
+        return (self.changed or bool(self.benchmark_frames) or (self.reduced and not self.dragging())
+                or 0 < self.passes < self.total_passes())
+
+    def total_passes(self) -> int:
+        """The passes of the full still frame: one per sub-pixel (camera.sub_pixels), or one."""
+        samples = self.scene(1, 1).render.samples
+        return samples * samples if samples > 1 else 1
 
     def drag_size(self, width: int, height: int) -> tuple[int, int]:
         """The drag's resolution: the share of pixels the budget allows at the last frame's time per
@@ -216,7 +232,7 @@ class Preview(mglw.WindowConfig):
         self.ctx.viewport = (0, 0, width, height)
         if prog is not getattr(self, "scene_program", None):
             self.scene_program, self.scene_quad = prog, self.ctx.vertex_array(prog, [])
-        weight = self.draw_scene(prog, 1 if reduced else scene.render.samples)
+        weight = self.draw_scene(prog, 1 if reduced else scene.render.samples, (scene, self.precision))
         self.wnd.use()
         self.ctx.viewport = (0, 0, *self.wnd.buffer_size)
         self.targets[0].use(0)
@@ -229,7 +245,9 @@ class Preview(mglw.WindowConfig):
         self.quad.render(vertices=3)
         self.ctx.finish()
         seconds = time.perf_counter() - start
-        self.pixel_seconds = seconds / (width * height)
+        self.pixel_seconds = seconds / (width * height * max(1, self.drawn_passes))  # a drag frame is one pass
+        if self.drawn_passes and not self.clean:
+            self.pass_seconds = seconds / self.drawn_passes
         self.frame_ms = 0.9 * self.frame_ms + 0.1 * 1000.0 * seconds
         if self.benchmark_frames and not self.clean:
             self.frames.append(seconds)
@@ -238,26 +256,51 @@ class Preview(mglw.WindowConfig):
                 print(f"{'drag ' if self.benchmark_drag else ''}frame time {1000 * sum(best) / len(best):.2f} ms "
                       f"mean, {1000 * best[len(best) // 2]:.2f} ms median over {len(best)} frames at "
                       f"{width}x{height}", flush=True)
+                if self.aa_times:
+                    whole = sorted(self.aa_times)
+                    print(f"anti-aliased picture ({self.total_passes()} passes) complete in "
+                          f"{1000 * whole[len(whole) // 2]:.2f} ms median over {len(whole)}", flush=True)
                 self.wnd.close()
 
-    def draw_scene(self, prog, samples: int) -> float:
-        """The scene pass; with anti-aliasing, one pass per sub-pixel offset (camera.sub_pixels)
-        added into the float target, which the display pass scales by the returned weight."""
+    def draw_scene(self, prog, samples: int, picture: tuple) -> float:
+        """The scene pass; with anti-aliasing, passes at the sub-pixel offsets (camera.sub_pixels)
+        added into the float target, which the display pass scales by the returned weight.
+
+        A still frame adds the passes that fit in STILL_BUDGET at the last frame's time per
+        pass (at least one) and asks for the next frame until every offset is in, so the
+        window answers at the speed of a pass and the picture sharpens into the full
+        average; a screenshot draws them all at once.  What the target holds is kept for
+        ``picture`` (the scene and the precision): a frame of the same picture with every pass
+        in (the help, the overlay) draws no pass."""
+        self.drawn_passes = 0
         if samples == 1:
+            self.passes, self.picture = 0, None
             self.scene_quad.render(vertices=3)
             return 1.0
-        self.fbo.clear(0.0, 0.0, 0.0, 0.0)
+        offsets = sub_pixels(samples)
+        same = picture == self.picture
+        if same and self.passes == len(offsets) and not self.clean and not self.benchmark_frames:
+            return 1.0 / self.passes
+        if not same or self.passes == len(offsets) or self.clean:
+            self.fbo.clear(0.0, 0.0, 0.0, 0.0)
+            self.passes, self.picture, self.aa_started = 0, picture, time.perf_counter()
+        fit = max(1, int(self.STILL_BUDGET / self.pass_seconds)) if self.pass_seconds else 1
+        todo = offsets[self.passes:] if self.clean else offsets[self.passes:self.passes + fit]
         self.ctx.enable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.ONE, moderngl.ONE
-        offsets = sub_pixels(samples)
         try:
-            for offset in offsets:
+            for offset in todo:
                 set_uniform(prog, "u_jitter", offset)
                 self.scene_quad.render(vertices=3)
         finally:
             self.ctx.disable(moderngl.BLEND)
             set_uniform(prog, "u_jitter", (0.0, 0.0))
-        return 1.0 / len(offsets)
+        self.passes += len(todo)
+        self.drawn_passes = len(todo)
+        if self.passes == len(offsets) and self.benchmark_frames and not self.clean:
+            self.ctx.finish()
+            self.aa_times.append(time.perf_counter() - self.aa_started)
+        return 1.0 / self.passes
 
     def status(self) -> str:
         r = self.scene(1, 1).render
