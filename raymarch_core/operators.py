@@ -506,6 +506,11 @@ class Turn(Unary):
         v = child.volume() if self.KEEPS_VOLUME else None
         return v * child.scale ** 3 if v is not None else None
 
+    def bounded_below(self, children: list[bool]) -> bool:
+        """True, whatever the child: the value is never below the region cylinder's signed
+        distance, which is never below that of the box holding the cylinder (``bounds``)."""
+        return True
+
     def slack(self, children: list[float | None]) -> float:
         """1, whatever the child: the value is never below the region cylinder's exact distance,
         and the cylinder lies in the box."""
