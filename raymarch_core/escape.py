@@ -20,7 +20,11 @@ h^2 = |w|^2 - t_c^2, the distance to the sphere of radius R is rho(t) - R with
 rho(t)^2 = h^2 + (t - t_c)^2:
 
 * hard shadows (a sample is a surface when f < hit): past the exit of the sphere of
-  radius R + hit, t_c + sqrt((R + hit)^2 - h^2), rho only grows; a plane is safe once
+  radius R + hit, t_c + sqrt((R + hit)^2 - h^2), rho only grows; past the exit of the
+  last of the objects' boxes, each grown by 2 hit on every side (``box_exit``: a box is
+  convex, so a ray leaves it once, and outside it the box is at least 2 hit away, a
+  margin over hit that rounding cannot close), no bounded object is either, so the
+  earlier of the two will do; a plane is safe once
   a + b t >= hit with b >= 0 (the ray recedes from it); a ray nearing a plane never escapes;
 * soft shadows (S = min(1, min k f / t)): a sample can lower S only if k f / t < 1.
   For the sphere, k (rho(t) - R) >= t holds for every t past the larger root of
@@ -42,7 +46,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from math import inf, sqrt
 
-from .cull import enclosing, placed_box
+from .cull import Box, enclosing, placed_box
 from .scene import Scene
 from .transform import placed_halfspace
 from .vec import Vec3
@@ -51,11 +55,18 @@ from .vec import Vec3
 @dataclass(frozen=True)
 class Plan:
     """What a shadow ray may leave: a sphere around the bounded objects (radius 0: none),
-    and the planes, each as (unit normal, offset): distance n . p + offset."""
+    the planes, each as (unit normal, offset): distance n . p + offset, and the bounded
+    objects' boxes (at most MOST_BOXES: past that, the one box that holds them)."""
 
     centre: Vec3
     radius: float
     planes: tuple[tuple[Vec3, float], ...]
+    boxes: tuple[Box, ...] = ()
+
+
+MOST_BOXES = 8
+"""The boxes a ray's escape tests one by one: each costs a slab test per ray, so a scene of
+many objects tests the box around them all."""
 
 
 def plan(scene: Scene) -> Plan | None:
@@ -77,7 +88,28 @@ def plan(scene: Scene) -> Plan | None:
     lo, hi = enclosing(boxes)
     centre = tuple(0.5 * (lo[k] + hi[k]) for k in range(3))
     radius = 0.5 * sqrt(sum((hi[k] - lo[k]) ** 2 for k in range(3)))
-    return Plan(centre, radius, tuple(planes))
+    return Plan(centre, radius, tuple(planes), tuple(boxes) if len(boxes) <= MOST_BOXES else ((lo, hi),))
+
+
+def box_exit(o: Vec3, l: Vec3, lo: Vec3, hi: Vec3, grow: float) -> float:
+    """Where the ray o + t l leaves the box [lo, hi] grown by ``grow`` on every side (slabs:
+    the latest entry and the earliest exit over the three axes); 0 when it never meets the
+    box at t >= 0."""
+    enter, leave = -1e30, 1e30
+    for oa, la, low, high in zip(o, l, lo, hi, strict=True):
+        low, high = low - grow, high + grow
+        if la == 0.0:
+            if oa < low or oa > high:
+                return 0.0
+            continue
+        t1, t2 = (low - oa) / la, (high - oa) / la
+        if t1 > t2:
+            t1, t2 = t2, t1
+        if t1 > enter:
+            enter = t1
+        if t2 < leave:
+            leave = t2
+    return 0.0 if enter > leave or leave < 0.0 else leave
 
 
 def t_escape(p: Plan, o: Vec3, l: Vec3, hit: float, k: float | None) -> float:
@@ -107,7 +139,16 @@ def t_escape(p: Plan, o: Vec3, l: Vec3, hit: float, k: float | None) -> float:
     reach = p.radius + hit
     inside = reach * reach - (w2 - t_c * t_c)
     if inside > 0.0:
-        t_out = max(t_out, t_c + sqrt(inside))
+        bounded = t_c + sqrt(inside)  # past the sphere,
+        if k is None and p.boxes:  # or past every box, whichever comes first
+            last = 0.0
+            for lo, hi in p.boxes:
+                leave = box_exit(o, l, lo, hi, 2.0 * hit)
+                if leave > last:
+                    last = leave
+            if last < bounded:
+                bounded = last
+        t_out = max(t_out, bounded)
     if k is not None:
         if k <= 1.0:
             return inf
@@ -142,8 +183,28 @@ PLANES    vec3r w = o - ESCAPE_CENTRE;
     real w2 = dot(w, w);
     real reach = ESCAPE_RADIUS + hit;
     real inside = reach * reach - (w2 - t_c * t_c);
-    if (inside > 0.0) t_out = max(t_out, t_c + sqrt(inside));
+    real bounded = inside > 0.0 ? t_c + sqrt(inside) : real(0.0);
+BOXES    t_out = max(t_out, bounded);
 SOFT    return t_out;
+}
+"""
+
+GLSL_BOX_EXIT = """
+bool escape_slab(real o, real l, real lo, real hi, inout real enter, inout real leave) {  // escape.box_exit
+    if (l == 0.0) return o >= lo && o <= hi;
+    real t1 = (lo - o) / l;
+    real t2 = (hi - o) / l;
+    enter = max(enter, min(t1, t2));
+    leave = min(leave, max(t1, t2));
+    return true;
+}
+
+real box_exit(vec3r o, vec3r l, vec3r lo, vec3r hi) {  // escape.box_exit
+    real enter = real(-1e30);
+    real leave = real(1e30);
+    if (!escape_slab(o.x, l.x, lo.x, hi.x, enter, leave) || !escape_slab(o.y, l.y, lo.y, hi.y, enter, leave)
+        || !escape_slab(o.z, l.z, lo.z, hi.z, enter, leave)) return real(0.0);
+    return enter > leave || leave < 0.0 ? real(0.0) : leave;
 }
 """
 
@@ -171,11 +232,23 @@ GLSL_SOFT_SPHERE = """    if (u_soft_k <= 1.0) return real(1e30);
 """
 
 
-def glsl(p: Plan, soft: bool, lit, name: str = "shadow_escape") -> str:
-    """t_escape for the shader, as the function ``name``, with the plan's numbers written in."""
+def glsl(p: Plan, soft: bool, lit, name: str = "shadow_escape", helper: bool = True) -> str:
+    """t_escape for the shader, as the function ``name``, with the plan's numbers written in;
+    the hard rule's box exits come after ``GLSL_BOX_EXIT``, written here unless ``helper`` is
+    False (a shader with both escapes writes it with the first)."""
     planes = "".join(GLSL_PLANE.format(n=lit.vec(n), offset=lit.num(offset))
                      .replace("SOFT_PLANE", GLSL_SOFT_PLANE if soft else "") for n, offset in p.planes)
-    text = GLSL.replace("PLANES", planes).replace("SOFT", GLSL_SOFT_SPHERE if soft else "")
+    boxes = ""
+    if not soft and p.boxes:
+        exits = [f"box_exit(o, l, {lit.vec(lo)} - vec3r(2.0 * hit), {lit.vec(hi)} + vec3r(2.0 * hit))"
+                 for lo, hi in p.boxes]
+        last = exits[0]
+        for more in exits[1:]:
+            last = f"max({last}, {more})"
+        boxes = f"    bounded = min(bounded, {last});\n"
+    text = GLSL.replace("PLANES", planes).replace("BOXES", boxes).replace("SOFT", GLSL_SOFT_SPHERE if soft else "")
+    if boxes and helper:
+        text = GLSL_BOX_EXIT + text
     if p.radius == 0.0:  # no bounded object: the planes alone
         start = text.index("    vec3r w = o")
         text = text[:start] + "    return t_out;\n}\n"

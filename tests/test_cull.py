@@ -83,6 +83,21 @@ def test_the_lesson_scenes_that_can_cull_do():
     assert "bound_distance(p, " in source and "real bound_distance(" in source
 
 
+def test_a_twist_or_bend_is_culled_by_its_box_whatever_its_child():
+    """A turn's value is never below its region cylinder's, so it joins the boxes (workshop's
+    twisted bar was evaluated at every step of every ray); its child may be a bound itself."""
+    from raymarch_core.operators import Bend, Twist
+    from raymarch_core.sdf import Box, Sphere, Torus
+
+    implicit = Torus(center=(0.0, 0.0, 0.0), major_radius=0.5, minor_radius=0.2, formula="implicit")
+    for turn in (Twist(rate=90.0, children=(Box(center=(0.0, 0.0, 0.0), half_size=(0.3, 0.5, 0.1)),)),
+                 Bend(rate=40.0, axis="z", children=(implicit,))):
+        assert cull.placed_box(turn)[1], turn.type_name
+        balls = [Sphere(center=(2.0 * k, 0.0, 0.0), radius=0.3) for k in (1, 2, 3)]
+        planned = cull.plan((balls[0], turn, *balls[1:]))  # the first child is always evaluated
+        assert planned is not None and planned.always == (0,), planned
+
+
 @pytest.mark.parametrize("path", SCENES, ids=lambda p: f"{p.parent.name}/{p.stem}")
 def test_the_gl_engine_hits_the_same_with_and_without_culling(path, monkeypatch):
     import numpy as np

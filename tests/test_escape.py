@@ -4,6 +4,7 @@ none lowers a soft shadow's penumbra, so stopping there leaves every picture unc
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import random
 
@@ -84,6 +85,40 @@ def test_the_check_above_catches_a_sphere_too_small():
     right = escape.plan(scene)
     wrong = dataclasses.replace(right, radius=0.5 * right.radius)
     assert escapes_checked(scene, sdf, wrong, 11)[1] > 0
+
+
+def test_the_check_above_catches_boxes_too_small():
+    """The boxes' exits decide the escape where they come before the sphere's: shrunk, they break it."""
+    scene = load_scene(next(p for p in lesson_scenes() if p.stem == "mirrors"))
+    sdf = compile_distance(scene_root(scene))
+    right = escape.plan(scene)
+    assert len(right.boxes) == 3
+
+    def shrunk(box):
+        lo, hi = box
+        mid = [0.5 * (a + b) for a, b in zip(lo, hi, strict=True)]
+        return (tuple(m + 0.6 * (a - m) for m, a in zip(mid, lo, strict=True)),
+                tuple(m + 0.6 * (b - m) for m, b in zip(mid, hi, strict=True)))
+
+    wrong = dataclasses.replace(right, boxes=tuple(shrunk(b) for b in right.boxes))
+    aimed = []  # level rays (a ray nearing the floor never escapes) from 4 away through each box's middle
+    for (lo, hi), (_, l) in itertools.product(right.boxes, rays(3, 20, 1.0)):
+        mid = tuple(0.5 * (a + b) for a, b in zip(lo, hi, strict=True))
+        u = normalize((l[0], 0.0, l[2]))
+        aimed.append((tuple(m + 4.0 * c for m, c in zip(mid, u, strict=True)), tuple(-c for c in u)))
+    assert not any(violations(sdf, right, o, l, 0.001, None) for o, l in aimed)
+    assert sum(bool(violations(sdf, wrong, o, l, 0.001, None)) for o, l in aimed) > 10
+
+
+def test_a_box_exit_is_where_the_ray_leaves_the_grown_box():
+    lo, hi = (0.0, 0.0, 0.0), (1.0, 2.0, 3.0)
+    assert escape.box_exit((-1.0, 1.0, 1.0), (1.0, 0.0, 0.0), lo, hi, 0.0) == 2.0  # along x, through
+    assert escape.box_exit((-1.0, 1.0, 1.0), (1.0, 0.0, 0.0), lo, hi, 0.5) == 2.5  # grown
+    assert escape.box_exit((0.5, 1.0, 1.0), (0.0, 0.0, -1.0), lo, hi, 0.0) == 1.0  # from inside
+    assert escape.box_exit((-1.0, 5.0, 1.0), (1.0, 0.0, 0.0), lo, hi, 0.0) == 0.0  # beside it, parallel
+    assert escape.box_exit((2.0, 1.0, 1.0), (1.0, 0.0, 0.0), lo, hi, 0.0) == 0.0  # behind the ray
+    d = normalize((1.0, 1.0, 1.0))
+    assert escape.box_exit((-1.0, -1.0, -1.0), d, lo, hi, 0.0) == pytest.approx(2.0 * math.sqrt(3.0))
 
 
 def test_which_scenes_escape():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import subprocess
 import sys
 
@@ -224,7 +225,9 @@ def test_unspecialised_shaders_render_the_same_image(general, name):
     special = generate(scene)
     variant = VARIANTS[general]
     unspecialised = generate(scene, generator=variant)
-    assert len(unspecialised) > len(special)
+    # every feature but the per-scene escape of shadow rays: the general shaders march them to the light
+    shadow_escape = re.search(r"real shadow_escape\(.*?\n}\n", special, flags=re.S)
+    assert len(unspecialised) > len(special) - (len(shadow_escape.group(0)) if shadow_escape else 0)
     assert gl.render_gl(scene, generator=variant).data == gl.render_gl(scene).data
 
 

@@ -161,7 +161,8 @@ class Generator:
             parts = [self.along_or(HARD_SHADOW if hard else SOFT_SHADOW, "l")]
         way_out = escape.plan(self.scene)
         if way_out is not None:
-            parts.append(escape.glsl(way_out, self.scene.render.shadows == "soft", self.lit))
+            parts.append(escape.glsl(way_out, self.scene.render.shadows == "soft", self.lit,
+                                     helper=escape.for_rays(self.scene) is None))  # else ray_escape's
         return parts
 
     def shadow_reach(self) -> str:

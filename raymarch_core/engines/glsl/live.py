@@ -172,7 +172,9 @@ class LiveGenerator(Generator):
         way_out = escape.plan(self.scene)
         if way_out is not None:
             parts.append(f"#if defined(SHADOWS_SOFT)\n{escape.glsl(way_out, True, self.lit)}"
-                         f"#elif defined(SHADOWS_HARD)\n{escape.glsl(way_out, False, self.lit)}#endif\n")
+                         f"#elif defined(SHADOWS_HARD)\n"
+                         f"{escape.glsl(way_out, False, self.lit, helper=escape.for_rays(self.scene) is None)}"
+                         "#endif\n")
         return parts
 
 
