@@ -141,9 +141,9 @@ def t_escape(p: Plan, o: Vec3, l: Vec3, hit: float, k: float | None) -> float:
     if inside > 0.0:
         bounded = t_c + sqrt(inside)  # past the sphere,
         if k is None and p.boxes:  # or past every box, whichever comes first
-            last = 0.0
+            last, grow = 0.0, 2.0 * hit
             for lo, hi in p.boxes:
-                leave = box_exit(o, l, lo, hi, 2.0 * hit)
+                leave = box_exit(o, l, lo, hi, grow)
                 if leave > last:
                     last = leave
             if last < bounded:

@@ -148,6 +148,7 @@ class Preview(mglw.WindowConfig):
         self.drawn = 0
         self.looked_at_file = 0.0
         self.passes = 0  # the anti-aliasing passes added into the target for `picture`
+        self.all_passes = 0  # and how many that picture takes (0: it is not anti-aliased)
         self.picture: tuple | None = None  # what those passes drew: (scene, precision)
         self.aa_started = 0.0  # when the first of them was drawn (perf_counter seconds)
         self.aa_times: list[float] = []  # benchmark: seconds from the first pass to the last
@@ -188,12 +189,7 @@ class Preview(mglw.WindowConfig):
             except OSError:
                 pass
         return (self.changed or bool(self.benchmark_frames) or (self.reduced and not self.dragging())
-                or 0 < self.passes < self.total_passes())
-
-    def total_passes(self) -> int:
-        """The passes of the full still frame: one per sub-pixel (camera.sub_pixels), or one."""
-        samples = self.scene(1, 1).render.samples
-        return samples * samples if samples > 1 else 1
+                or self.passes < self.all_passes)
 
     def drag_size(self, width: int, height: int) -> tuple[int, int]:
         """The drag's resolution: the share of pixels the budget allows at the last frame's time per
@@ -258,7 +254,7 @@ class Preview(mglw.WindowConfig):
                       f"{width}x{height}", flush=True)
                 if self.aa_times:
                     whole = sorted(self.aa_times)
-                    print(f"anti-aliased picture ({self.total_passes()} passes) complete in "
+                    print(f"anti-aliased picture ({self.all_passes} passes) complete in "
                           f"{1000 * whole[len(whole) // 2]:.2f} ms median over {len(whole)}", flush=True)
                 self.wnd.close()
 
@@ -274,10 +270,11 @@ class Preview(mglw.WindowConfig):
         in (the help, the overlay) draws no pass."""
         self.drawn_passes = 0
         if samples == 1:
-            self.passes, self.picture = 0, None
+            self.passes, self.all_passes, self.picture = 0, 0, None
             self.scene_quad.render(vertices=3)
             return 1.0
         offsets = sub_pixels(samples)
+        self.all_passes = len(offsets)
         same = picture == self.picture
         if same and self.passes == len(offsets) and not self.clean and not self.benchmark_frames:
             return 1.0 / self.passes

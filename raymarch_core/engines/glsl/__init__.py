@@ -161,9 +161,12 @@ class Generator:
             parts = [self.along_or(HARD_SHADOW if hard else SOFT_SHADOW, "l")]
         way_out = escape.plan(self.scene)
         if way_out is not None:
-            parts.append(escape.glsl(way_out, self.scene.render.shadows == "soft", self.lit,
-                                     helper=escape.for_rays(self.scene) is None))  # else ray_escape's
+            parts.append(self.shadow_escape(way_out, self.scene.render.shadows == "soft"))
         return parts
+
+    def shadow_escape(self, way_out: escape.Plan, soft: bool) -> str:
+        """escape.glsl for shadow rays; its box exits' helper is ray_escape's where there is one."""
+        return escape.glsl(way_out, soft, self.lit, helper=escape.for_rays(self.scene) is None)
 
     def shadow_reach(self) -> str:
         """How far a shadow ray marches: to the light, or where it has left the scene (escape.py)."""

@@ -171,10 +171,8 @@ class LiveGenerator(Generator):
                                                       self.along_or(SOFT_SHADOW, "l")))]
         way_out = escape.plan(self.scene)
         if way_out is not None:
-            parts.append(f"#if defined(SHADOWS_SOFT)\n{escape.glsl(way_out, True, self.lit)}"
-                         f"#elif defined(SHADOWS_HARD)\n"
-                         f"{escape.glsl(way_out, False, self.lit, helper=escape.for_rays(self.scene) is None)}"
-                         "#endif\n")
+            parts.append(f"#if defined(SHADOWS_SOFT)\n{self.shadow_escape(way_out, True)}"
+                         f"#elif defined(SHADOWS_HARD)\n{self.shadow_escape(way_out, False)}#endif\n")
         return parts
 
 
