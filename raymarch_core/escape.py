@@ -44,7 +44,7 @@ whose value may dip below its box's) gets no escape: ``plan`` returns None.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import inf, sqrt
+from math import ceil, floor, inf, sqrt
 
 from .cull import Box, enclosing, placed_box
 from .scene import Scene
@@ -254,3 +254,89 @@ def glsl(p: Plan, soft: bool, lit, name: str = "shadow_escape", helper: bool = T
         text = text[:start] + "    return t_out;\n}\n"
     text = text.replace("NAME", name).replace("ESCAPE_CENTRE", lit.vec(p.centre))
     return text.replace("ESCAPE_RADIUS", lit.num(p.radius))
+
+
+# --- the pixels whose rays stop at once ----------------------------------------------
+# A primary ray whose t_escape is 0 (it meets no grown box and recedes from every plane)
+# is marched one sample, at the camera: every such ray gives the same result.  The image
+# loop renders one and copies it (render._render_rows); these are the pixels it may copy.
+
+PIXEL_MARGIN = 0.5
+"""Pixels of slack around each test, far beyond rounding: a pixel's rays (its centre and
+its anti-aliasing samples) lie inside its square, and the square is tested grown by this."""
+
+RECEDING = 1e-6
+"""How clearly a ray must recede from a plane (n . d, with d as camera.py makes it before
+it is normalised, at least 1 long) for its pixel to count: the march then sees b > 0."""
+
+
+def clear_pixels(p: Plan, view, hit: float) -> list[bytearray] | None:
+    """Per image row, 1 where a ray through the pixel's square may go on past its first
+    sample and 0 where every ray through it has t_escape 0; None where no pixel is sure (a
+    box reaches behind the camera, or the camera is within ``hit`` of a plane's side)."""
+    o = view.origin
+    if any(n[0] * o[0] + n[1] * o[1] + n[2] * o[2] + offset < hit for n, offset in p.planes):
+        return None  # t_escape > 0 along a receding ray, or inf
+    rows = [bytearray(view.width) for _ in range(view.height)]
+    for n, _ in p.planes:
+        _mark_toward_plane(rows, view, n)
+    for lo, hi in p.boxes if p.radius > 0.0 else ():
+        square = _box_on_screen(view, lo, hi, 2.0 * hit)
+        if square is None:
+            return None
+        i0, i1, j0, j1 = square
+        for j in range(max(j0, 0), min(j1, view.height)):
+            row = rows[j]
+            row[i0:i1] = b"\x01" * (i1 - i0)
+    return rows
+
+
+def _mark_toward_plane(rows: list[bytearray], view, n: Vec3) -> None:
+    """Mark the pixels with a ray that does not recede from the plane of normal n.  Along
+    the ray through the image point (u, v), n . d has the sign of b(u, v) = alpha u + beta v
+    + gamma (camera.py's rule, unnormalised), linear: over a grown square it is least at a
+    corner, so a row's pixels that recede are those between two bounds on i."""
+    a, h, width, height = view.aspect, view.h, view.width, view.height
+    n_right, n_up, n_forward = (sum(n[k] * e[k] for k in range(3)) for e in (view.right, view.true_up, view.forward))
+    alpha = 2.0 * a * h * n_right / width
+    beta = -2.0 * h * n_up / height
+    gamma = n_forward + h * n_up - a * h * n_right
+    m, least = PIXEL_MARGIN, RECEDING
+    for j, row in enumerate(rows):
+        first, last = 0, width  # the receding pixels of the row: first <= i < last
+        for v in (j - m, j + 1 + m):
+            c = beta * v + gamma
+            if alpha > 0.0:  # least at u = i - m: alpha (i - m) + c > least
+                first = max(first, floor((least - c) / alpha + m) + 2)
+            elif alpha < 0.0:  # least at u = i + 1 + m
+                last = min(last, ceil((least - c) / alpha - 1.0 - m) - 1)
+            elif c <= least:
+                first = width
+        if first >= last:
+            row[:] = b"\x01" * width
+            continue
+        row[:max(first, 0)] = b"\x01" * max(first, 0)
+        row[last:] = b"\x01" * (width - last)
+
+
+def _box_on_screen(view, lo: Vec3, hi: Vec3, grow: float) -> tuple[int, int, int, int] | None:
+    """(i0, i1, j0, j1): the pixels whose grown squares meet the projection of the box grown
+    by ``grow``, which is inside its corners' (a convex box in front of the camera); None
+    where a corner is not in front of it."""
+    o, f = view.origin, view.forward
+    us, vs = [], []
+    for x in (lo[0] - grow, hi[0] + grow):
+        for y in (lo[1] - grow, hi[1] + grow):
+            for z in (lo[2] - grow, hi[2] + grow):
+                w = (x - o[0], y - o[1], z - o[2])
+                depth = w[0] * f[0] + w[1] * f[1] + w[2] * f[2]
+                if depth <= 1e-9 * sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]):
+                    return None
+                sx = (w[0] * view.right[0] + w[1] * view.right[1] + w[2] * view.right[2]) / depth
+                sy = (w[0] * view.true_up[0] + w[1] * view.true_up[1] + w[2] * view.true_up[2]) / depth
+                us.append((sx / (view.aspect * view.h) + 1.0) * 0.5 * view.width)
+                vs.append((1.0 - sy / view.h) * 0.5 * view.height)
+    m = PIXEL_MARGIN
+    i0, i1 = floor(min(us) - m) - 1, ceil(max(us) + m) + 1
+    j0, j1 = floor(min(vs) - m) - 1, ceil(max(vs) + m) + 1
+    return max(i0, 0), max(min(i1, view.width), 0), j0, j1

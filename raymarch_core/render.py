@@ -317,27 +317,51 @@ def _ended(conn, process) -> WorkerError:
     return WorkerError(_last_words(conn))
 
 
-_worker: tuple[Shader, View, list[tuple[float, float]] | None] | None = None
+_worker: tuple[Callable[[int, int], tuple[float, ...]], int, list[bytearray] | None] | None = None
+"""The worker's pixel(i, j), the image width, and the rows of escape.clear_pixels (or None)."""
 
 
 def _start_worker(scene: Scene, parts: Parts = REFERENCE) -> None:
     global _worker
-    n = scene.render.samples
-    _worker = (make_shader(scene, parts), view_of(scene, parts), parts.sub_pixels(n) if n > 1 else None)
+    shader, view, n = make_shader(scene, parts), view_of(scene, parts), scene.render.samples
+    if n > 1:
+        offsets = parts.sub_pixels(n)
+
+        def pixel(i: int, j: int) -> tuple[float, ...]:
+            return antialiased(shader, view, i, j, offsets)
+    else:
+
+        def pixel(i: int, j: int) -> tuple[float, ...]:
+            return shader(*view.ray(i, j))
+
+    _worker = (pixel, view.width, _clear_rows(scene, view, parts))
+
+
+def _clear_rows(scene: Scene, view: View, parts: Parts) -> list[bytearray] | None:
+    """Where every ray of a pixel stops at its first sample (escape.clear_pixels), with the
+    reference's march and camera: such pixels all look alike, and _render_rows copies one."""
+    way_out = escape.for_rays(scene)
+    if parts is not REFERENCE or way_out is None or scene.render.shading == "steps":
+        return None
+    return escape.clear_pixels(way_out, view, scene.render.epsilon)
 
 
 def _render_rows(rows: tuple[int, int]) -> tuple[int, array]:
     assert _worker is not None
-    shader, view, offsets = _worker
+    pixel, width, clear = _worker
     out = array("d")
-    if offsets is None:
-        for j in range(*rows):
-            for i in range(view.width):
-                out.extend(shader(*view.ray(i, j)))
-        return rows[0], out
+    copy = None  # what every clear pixel shows: the first one's, rendered, if its rays missed
     for j in range(*rows):
-        for i in range(view.width):
-            out.extend(antialiased(shader, view, i, j, offsets))
+        may_go_on = clear[j] if clear is not None else None
+        for i in range(width):
+            if may_go_on is None or may_go_on[i]:
+                out.extend(pixel(i, j))
+                continue
+            if copy is None:
+                copy = pixel(i, j)
+                if copy[3] != 0.0:  # the camera is inside a surface: each ray hits at once, its own way
+                    clear = may_go_on = None
+            out.extend(copy)
     return rows[0], out
 
 

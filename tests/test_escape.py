@@ -186,3 +186,128 @@ def test_the_shader_escapes_only_where_it_can():
         assert "#define PRIMARY_REACH min(u_max_distance, ray_escape(" in generate(escaping)
     assert "#define PRIMARY_REACH u_max_distance" in generate(soft.with_render(shading="steps"))
     assert "ray_escape" not in generate(soft.with_render(relative_epsilon=True))
+
+
+# --- clear pixels: every ray through them stops at its first sample ---------------------
+
+def pixel_rays(view, i, j, n=4):
+    """Rays through an n x n grid over pixel (i, j)'s square, its edges and corners included."""
+    for a, b in itertools.product(range(n + 1), repeat=2):
+        yield view.ray_at(i + a / n, j + b / n)
+
+
+def clear_broken(scene, way_out, rows):
+    """(clear pixels, how many have a ray through their square whose escape is not 0)."""
+    from raymarch_core.render import view_of
+
+    view = view_of(scene)
+    clear = broken = 0
+    for j, i in itertools.product(range(view.height), range(view.width)):
+        if rows[j][i]:
+            continue
+        clear += 1
+        broken += any(escape.reach(way_out, o, d, scene.render) != 0.0 for o, d in pixel_rays(view, i, j))
+    return clear, broken
+
+
+@pytest.mark.parametrize("path", PLANNED, ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_every_ray_through_a_clear_pixel_stops_at_once(path):
+    from raymarch_core.render import view_of
+
+    scene = load_scene(path).with_render(width=32, height=24)
+    way_out = escape.for_rays(scene)
+    if way_out is None:
+        pytest.skip("a relative epsilon: primary rays do not escape")
+    rows = escape.clear_pixels(way_out, view_of(scene), scene.render.epsilon)
+    if rows is None:
+        pytest.skip("no pixel is sure here")
+    assert clear_broken(scene, way_out, rows)[1] == 0
+
+
+def test_clear_pixels_are_found_where_rays_miss_everything():
+    from raymarch_core.render import view_of
+
+    share = {}
+    for stem in ("sphere_mask", "antialias", "sphere_union_cube", "shadows"):
+        scene = load_scene(next(p for p in lesson_scenes() if p.stem == stem)).with_render(width=64, height=48)
+        rows = escape.clear_pixels(escape.for_rays(scene), view_of(scene), scene.render.epsilon)
+        share[stem] = sum(row.count(0) for row in rows) / (64 * 48)
+    assert share["sphere_mask"] > 0.6 and share["antialias"] > 0.6  # one object on an empty sky
+    assert 0.1 < share["shadows"] < 0.5  # the sky above the floor's horizon, less the objects
+
+
+def shrunk(box, by=0.6):
+    lo, hi = box
+    mid = [0.5 * (a + b) for a, b in zip(lo, hi, strict=True)]
+    return (tuple(m + by * (a - m) for m, a in zip(mid, lo, strict=True)),
+            tuple(m + by * (b - m) for m, b in zip(mid, hi, strict=True)))
+
+
+def test_the_check_above_catches_boxes_too_small_on_screen():
+    from raymarch_core.render import view_of
+
+    scene = load_scene(next(p for p in lesson_scenes() if p.stem == "mirrors")).with_render(width=32, height=24)
+    right = escape.for_rays(scene)
+    wrong = dataclasses.replace(right, boxes=tuple(shrunk(b) for b in right.boxes))
+    assert clear_broken(scene, right, escape.clear_pixels(wrong, view_of(scene), scene.render.epsilon))[1] > 10
+
+
+def test_no_pixel_is_clear_with_a_box_around_the_camera_or_the_camera_at_a_plane():
+    from raymarch_core.render import view_of
+
+    scene = load_scene(next(p for p in lesson_scenes() if p.stem == "shadows")).with_render(width=16, height=12)
+    way_out, view = escape.for_rays(scene), view_of(scene)
+    hit = scene.render.epsilon
+    assert escape.clear_pixels(way_out, view, hit) is not None
+    around = (tuple(c - 1.0 for c in view.origin), tuple(c + 1.0 for c in view.origin))
+    assert escape.clear_pixels(dataclasses.replace(way_out, boxes=(around,)), view, hit) is None
+    (n, offset), = way_out.planes
+    height = sum(a * b for a, b in zip(n, view.origin, strict=True)) + offset  # the camera's, above the floor
+
+    def floor_at(above: float):  # the camera `above` over the floor
+        return dataclasses.replace(way_out, planes=((n, offset - height + above),))
+
+    assert escape.clear_pixels(floor_at(0.5 * hit), view, hit) is None
+    assert escape.clear_pixels(floor_at(2.0 * hit), view, hit) is not None
+
+
+def rendered_with_and_without_copies(scene, monkeypatch):
+    from raymarch_core import render as render_module
+
+    copied = render(scene, workers=1)
+    with monkeypatch.context() as patch:
+        patch.setattr(render_module, "_clear_rows", lambda *args: None)
+        marched = render(scene, workers=1)
+    return copied, marched
+
+
+@pytest.mark.parametrize("path", [p for p in PLANNED if p.parent.name.startswith("lesson")],
+                         ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_copying_the_clear_pixels_leaves_the_picture_unchanged(path, monkeypatch):
+    """Bit for bit, every channel and the coverage, with one ray a pixel and with 3 x 3."""
+    for samples in (1, 3):
+        scene = load_scene(path).with_render(width=24, height=18, samples=samples)
+        copied, marched = rendered_with_and_without_copies(scene, monkeypatch)
+        assert copied.data == marched.data
+        assert copied.coverage == marched.coverage
+
+
+def test_a_copy_that_hits_is_not_copied(monkeypatch):
+    """Were every pixel called clear with the camera inside the sphere, the first one hits at
+    once: each pixel is then rendered as itself, all 16 x 12 of them."""
+    from raymarch_core import render as render_module
+
+    scene = load_scene(STRESS / "camera_inside.toml").with_render(width=16, height=12)
+    monkeypatch.setattr(escape, "clear_pixels", lambda plan, view, hit: [bytearray(view.width)
+                                                                         for _ in range(view.height)])
+    rays_shot = []
+    shader_of = render_module.make_shader
+
+    def counting(*args):
+        shader = shader_of(*args)
+        return lambda o, d: rays_shot.append(d) or shader(o, d)
+
+    monkeypatch.setattr(render_module, "make_shader", counting)
+    copied, marched = rendered_with_and_without_copies(scene, monkeypatch)
+    assert copied.data == marched.data
+    assert len(rays_shot) == 2 * 16 * 12
