@@ -44,8 +44,9 @@ whose value may dip below its box's) gets no escape: ``plan`` returns None.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import ceil, floor, inf, sqrt
+from math import ceil, floor, inf, isfinite, sqrt
 
+from .camera import View
 from .cull import Box, enclosing, placed_box
 from .scene import Scene
 from .transform import placed_halfspace
@@ -270,7 +271,7 @@ RECEDING = 1e-6
 it is normalised, at least 1 long) for its pixel to count: the march then sees b > 0."""
 
 
-def clear_pixels(p: Plan, view, hit: float) -> list[bytearray] | None:
+def clear_pixels(p: Plan, view: View, hit: float) -> list[bytearray] | None:
     """Per image row, 1 where a ray through the pixel's square may go on past its first
     sample and 0 where every ray through it has t_escape 0; None where no pixel is sure (a
     box reaches behind the camera, or the camera is within ``hit`` of a plane's side)."""
@@ -285,13 +286,12 @@ def clear_pixels(p: Plan, view, hit: float) -> list[bytearray] | None:
         if square is None:
             return None
         i0, i1, j0, j1 = square
-        for j in range(max(j0, 0), min(j1, view.height)):
-            row = rows[j]
+        for row in rows[j0:j1]:
             row[i0:i1] = b"\x01" * (i1 - i0)
     return rows
 
 
-def _mark_toward_plane(rows: list[bytearray], view, n: Vec3) -> None:
+def _mark_toward_plane(rows: list[bytearray], view: View, n: Vec3) -> None:
     """Mark the pixels with a ray that does not recede from the plane of normal n.  Along
     the ray through the image point (u, v), n . d has the sign of b(u, v) = alpha u + beta v
     + gamma (camera.py's rule, unnormalised), linear: over a grown square it is least at a
@@ -306,12 +306,14 @@ def _mark_toward_plane(rows: list[bytearray], view, n: Vec3) -> None:
         first, last = 0, width  # the receding pixels of the row: first <= i < last
         for v in (j - m, j + 1 + m):
             c = beta * v + gamma
-            if alpha > 0.0:  # least at u = i - m: alpha (i - m) + c > least
-                first = max(first, floor((least - c) / alpha + m) + 2)
-            elif alpha < 0.0:  # least at u = i + 1 + m
-                last = min(last, ceil((least - c) / alpha - 1.0 - m) - 1)
-            elif c <= least:
-                first = width
+            bound = (least - c) / alpha if alpha != 0.0 else inf
+            if not isfinite(bound):  # alpha too small to matter along the row
+                if c - abs(alpha) * (width + 2) <= least:
+                    first = width
+            elif alpha > 0.0:  # least at u = i - m: alpha (i - m) + c > least
+                first = max(first, floor(bound + m) + 2)
+            else:  # least at u = i + 1 + m
+                last = min(last, ceil(bound - 1.0 - m) - 1)
         if first >= last:
             row[:] = b"\x01" * width
             continue
@@ -319,10 +321,10 @@ def _mark_toward_plane(rows: list[bytearray], view, n: Vec3) -> None:
         row[last:] = b"\x01" * (width - last)
 
 
-def _box_on_screen(view, lo: Vec3, hi: Vec3, grow: float) -> tuple[int, int, int, int] | None:
+def _box_on_screen(view: View, lo: Vec3, hi: Vec3, grow: float) -> tuple[int, int, int, int] | None:
     """(i0, i1, j0, j1): the pixels whose grown squares meet the projection of the box grown
     by ``grow``, which is inside its corners' (a convex box in front of the camera); None
-    where a corner is not in front of it."""
+    where a corner is not in front of it.  Clamped to the image."""
     o, f = view.origin, view.forward
     us, vs = [], []
     for x in (lo[0] - grow, hi[0] + grow):
@@ -330,13 +332,16 @@ def _box_on_screen(view, lo: Vec3, hi: Vec3, grow: float) -> tuple[int, int, int
             for z in (lo[2] - grow, hi[2] + grow):
                 w = (x - o[0], y - o[1], z - o[2])
                 depth = w[0] * f[0] + w[1] * f[1] + w[2] * f[2]
-                if depth <= 1e-9 * sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]):
-                    return None
+                if not depth > 1e-9 * sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]):
+                    return None  # behind the camera, beside it, or beyond a float's range
                 sx = (w[0] * view.right[0] + w[1] * view.right[1] + w[2] * view.right[2]) / depth
                 sy = (w[0] * view.true_up[0] + w[1] * view.true_up[1] + w[2] * view.true_up[2]) / depth
                 us.append((sx / (view.aspect * view.h) + 1.0) * 0.5 * view.width)
                 vs.append((1.0 - sy / view.h) * 0.5 * view.height)
+    if not all(isfinite(c) for c in us + vs):
+        return None
     m = PIXEL_MARGIN
     i0, i1 = floor(min(us) - m) - 1, ceil(max(us) + m) + 1
     j0, j1 = floor(min(vs) - m) - 1, ceil(max(vs) + m) + 1
-    return max(i0, 0), max(min(i1, view.width), 0), j0, j1
+    return (min(max(i0, 0), view.width), min(max(i1, 0), view.width),
+            min(max(j0, 0), view.height), min(max(j1, 0), view.height))

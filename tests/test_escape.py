@@ -224,6 +224,34 @@ def test_every_ray_through_a_clear_pixel_stops_at_once(path):
     assert clear_broken(scene, way_out, rows)[1] == 0
 
 
+def test_clear_pixels_hold_for_random_cameras_rolled_and_tilted():
+    """The lesson cameras are level (a floor's horizon is a row): rolled cameras and a tilted
+    plane give horizons across the rows, on both sides."""
+    from raymarch_core.render import view_of
+    from raymarch_core.sdf import Plane
+
+    base = load_scene(next(p for p in lesson_scenes() if p.stem == "shadows")).with_render(width=20, height=15)
+    rng = random.Random(5)
+    clear_total = tilted = 0
+    for case in range(24):
+        normal = normalize((rng.uniform(-0.6, 0.6), 1.0, rng.uniform(-0.6, 0.6)))
+        objects = [o if not isinstance(o, Plane) else dataclasses.replace(o, normal=normal) for o in base.objects]
+        position = (rng.uniform(-6.0, 6.0), rng.uniform(0.5, 3.0), rng.uniform(-6.0, 6.0))
+        target = (rng.uniform(-1.0, 1.0), rng.uniform(0.0, 4.0), rng.uniform(-1.0, 1.0))
+        up = normalize((rng.uniform(-1.0, 1.0), 1.0, rng.uniform(-1.0, 1.0)))
+        camera = dataclasses.replace(base.camera, position=position, target=target, up=up)
+        scene = dataclasses.replace(base, objects=objects, camera=camera)
+        way_out = escape.for_rays(scene)
+        rows = escape.clear_pixels(way_out, view_of(scene), scene.render.epsilon)
+        if rows is None:
+            continue
+        clear, broken = clear_broken(scene, way_out, rows)
+        assert broken == 0, f"case {case}"
+        clear_total += clear
+        tilted += any(0 < row.count(0) < len(row) and row[0] != row[-1] for row in rows)
+    assert clear_total > 500 and tilted >= 5  # many clear pixels, and horizons that cross rows
+
+
 def test_clear_pixels_are_found_where_rays_miss_everything():
     from raymarch_core.render import view_of
 

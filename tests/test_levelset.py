@@ -66,6 +66,18 @@ def test_the_mesh_face_takes_the_batch_where_it_can():
         assert abs(a.volume() - b.volume()) <= 1e-2 * 5.0 * b.surface_area()
 
 
+def test_a_level_set_after_the_gl_programs_are_forgotten_compiles_anew():
+    """gl.forget_programs releases every cached program (a long run over many scenes calls
+    it): the next level set must not draw with a released one."""
+    from raymarch_core.engines import gl
+
+    scene = load_scene(SCENES / "lesson5" / "smooth_blend.toml")
+    before = mesh.build_scene(scene, m3d, 1e-2)
+    gl.forget_programs()
+    after = mesh.build_scene(scene, m3d, 1e-2)
+    assert [s.volume() for s in after] == [s.volume() for s in before]
+
+
 def test_the_grid_is_manifold3d_s():
     """n = floor(size / edge) + 1 points a side, from the low corner to the high one."""
     lo, step, counts = levelset.grid_of((0.0, -1.0, 2.0, 1.0, 1.0, 2.5), 0.3)

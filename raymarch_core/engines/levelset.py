@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import importlib.util
 import itertools
-from functools import cache, lru_cache
+from functools import cache
 
 try:
     import numpy as np
@@ -94,20 +94,13 @@ def shader(node: Node) -> str:
                     EVALUATE.replace("WIDTH", str(WIDTH)).replace("DISTANCE", name)])
 
 
-@lru_cache(maxsize=8)
-def _program(source: str):
-    from .gl import program
-
-    return program(source)
-
-
 def evaluate(node: Node, grid: tuple | None = None, points: np.ndarray | None = None) -> np.ndarray:
     """The node's distance (its own frame) at every grid point, as an (nx, ny, nz) array, for
     ``grid`` = (lo, step, (nx, ny, nz)); or at each of ``points`` (n, 3)."""
-    from .gl import context, set_uniform
+    from .gl import context, program, set_uniform
 
     ctx = context()
-    prog = _program(shader(node))
+    prog = program(shader(node))  # gl's cache, which forget_programs empties
     count = int(np.prod(grid[2])) if grid is not None else len(points)
     rows = max(1, -(-count // WIDTH))
     target = ctx.texture((WIDTH, rows), 1, dtype="f4")
