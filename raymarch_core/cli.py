@@ -266,7 +266,8 @@ def build_parser() -> argparse.ArgumentParser:
                                           "while a file is unchanged (kept in DIR/.raymarch/), and list every "
                                           "exercise in order, the first failing one marked with the command that "
                                           "checks it.")
-    progress.add_argument("folder", metavar="DIR", nargs="?", default=".", help="the course folder (default: here)")
+    progress.add_argument("folder", metavar="DIR", nargs="?", default=None,
+                          help="the course folder (default: here, or the course this folder is in)")
     progress.set_defaults(run=run_progress)
 
     workbook = sub.add_parser("workbook", help="write the lessons as HTML pages, every scene live in WebGL2",

@@ -116,6 +116,33 @@ def test_check_inside_a_course_grades_its_mymarcher(tmp_path, capsys, monkeypatc
     assert "mymarcher.py" in out and "not written yet" in out
 
 
+def test_check_and_progress_from_a_subfolder_find_the_course_above(tmp_path, capsys, monkeypatch):
+    """As git finds its repository: from course/lessons/01_marcher, the course's mymarcher.py."""
+    course = tmp_path / "course"
+    main(["init", str(course)])
+    shutil.copyfile(SOLUTION_1, course / "mymarcher.py")
+    monkeypatch.chdir(course / "lessons" / "01_marcher")
+    capsys.readouterr()
+    assert main(["lesson", "1", "--check", "--size", "32x24", "-o", str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    assert f"grading {course / 'mymarcher.py'}" in out  # passed: the package's own exercise.py would not
+    assert main(["progress"]) == 0
+    out = capsys.readouterr().out
+    assert "3 passed" in out  # lesson 1's functions, from the course's mymarcher.py
+    assert (course / ".raymarch" / "progress.json").is_file()
+    assert not (course / "lessons" / "01_marcher" / ".raymarch").exists()
+
+
+def test_progress_outside_any_course_says_so_in_one_line(tmp_path, capsys, monkeypatch):
+    (tmp_path / "mymarcher.py").write_text("# not under a course that raymarch init made\n")
+    below = tmp_path / "elsewhere" / "deeper"
+    below.mkdir(parents=True)
+    monkeypatch.chdir(below)
+    assert main(["progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(below) in err[0] and "nor inside one" in err[0] and "raymarch init" in err[0]
+
+
 def test_watch_moves_on_to_the_next_lesson_once_one_passes(tmp_path):
     course = tmp_path / "course"
     main(["init", str(course)])

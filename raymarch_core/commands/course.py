@@ -44,6 +44,15 @@ def is_course(folder: Path) -> bool:
     return (folder / MARK).is_file() or (folder / "mymarcher.py").is_file()
 
 
+def find_course(here: Path) -> Path | None:
+    """The course a learner is in: ``here`` if it is one, else the nearest folder above it
+    that ``raymarch init`` made (as git finds its repository from a subfolder; a stray
+    mymarcher.py above is not taken for a course)."""
+    if is_course(here):
+        return here
+    return next((folder for folder in here.resolve().parents if (folder / MARK).is_file()), None)
+
+
 def run_init(args: argparse.Namespace) -> int:
     folder = Path(args.folder)
     if folder.exists() and not folder.is_dir():
@@ -104,7 +113,14 @@ def make_course(folder: Path) -> list[str]:
 def run_progress(args: argparse.Namespace) -> int:
     from ..course.lessons import LESSONS
 
-    folder = Path(args.folder)
+    if args.folder is None:  # here, or the course this folder is in
+        folder = find_course(Path.cwd())
+        if folder is None:
+            raise UsageError(f"{printable(str(Path.cwd()))}: not a course folder, nor inside one: expected "
+                             "mymarcher.py here, or the .raymarch/ that raymarch init makes here or in a folder "
+                             "above (start one with: raymarch init DIR, or name it: raymarch progress DIR)")
+    else:
+        folder = Path(args.folder)
     if not folder.is_dir() or not is_course(folder):
         raise UsageError(f"{printable(str(folder))}: not a course folder: expected mymarcher.py, or the "
                          ".raymarch/ that raymarch init makes (start one with: raymarch init "

@@ -56,13 +56,13 @@ def run_lesson(args: argparse.Namespace) -> int:
 
 
 def learner_file(lesson, given: str) -> Path:
-    """The file to grade: a folder means its mymarcher.py; by default, this folder's
-    mymarcher.py in a course folder (raymarch init), else the lesson's own exercise.py."""
-    from .course import is_course
+    """The file to grade: a folder means its mymarcher.py; by default, the mymarcher.py of
+    the course folder this is, or is inside (raymarch init), else the lesson's own exercise.py."""
+    from .course import find_course
 
     if not given:
-        here = Path.cwd()
-        return here / "mymarcher.py" if is_course(here) else lesson.path / "exercise.py"
+        course = find_course(Path.cwd())
+        return course / "mymarcher.py" if course is not None else lesson.path / "exercise.py"
     path = Path(given)
     return path / "mymarcher.py" if path.is_dir() else path
 
