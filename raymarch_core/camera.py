@@ -18,9 +18,9 @@ grid of ``sub_pixels`` and averages their colours in linear light.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import radians, tan
+from math import isfinite, radians, tan
 
-from .vec import Vec3, add, cross, length, normalize, scale, sub, unit
+from .vec import Vec3, add, cross, dot, length, normalize, scale, sub, unit
 
 PARALLEL_TOLERANCE = 1e-9
 
@@ -57,10 +57,24 @@ class View:
     def ray_at(self, u: float, v: float) -> tuple[Vec3, Vec3]:
         """The ray through the image point (u, v), in pixels from the top-left corner: pixel
         (i, j)'s centre is (i + 0.5, j + 0.5); anti-aliasing samples around it (``sub_pixels``)."""
+        return self.origin, normalize(self.direction_at(u, v))
+
+    def direction_at(self, u: float, v: float) -> Vec3:
+        """x right + y true_up + forward for the image point (u, v), before it is normalised."""
         x = (2.0 * u / self.width - 1.0) * self.aspect * self.h
         y = (1.0 - 2.0 * v / self.height) * self.h
-        direction = add(add(scale(self.right, x), scale(self.true_up, y)), self.forward)
-        return self.origin, normalize(direction)
+        return add(add(scale(self.right, x), scale(self.true_up, y)), self.forward)
+
+    def image_point(self, p: Vec3) -> tuple[float, float] | None:
+        """The inverse: the image point (u, v) whose ray passes through p, or None where p is
+        not in front of the camera (or too far for a float)."""
+        w = sub(p, self.origin)
+        depth = dot(w, self.forward)
+        if not depth > 1e-9 * length(w):
+            return None
+        x, y = dot(w, self.right) / depth, dot(w, self.true_up) / depth
+        u, v = (x / (self.aspect * self.h) + 1.0) * 0.5 * self.width, (1.0 - y / self.h) * 0.5 * self.height
+        return (u, v) if isfinite(u) and isfinite(v) else None
 
 
 def sub_pixels(n: int) -> list[tuple[float, float]]:

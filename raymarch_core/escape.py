@@ -69,6 +69,9 @@ MOST_BOXES = 8
 """The boxes a ray's escape tests one by one: each costs a slab test per ray, so a scene of
 many objects tests the box around them all."""
 
+BOX_GROWTH = 2.0
+"""Each box is grown by this many times the hit threshold on every side (the module text)."""
+
 
 def plan(scene: Scene) -> Plan | None:
     """The scene's escape plan, or None where an object allows none (see the module text)."""
@@ -142,7 +145,7 @@ def t_escape(p: Plan, o: Vec3, l: Vec3, hit: float, k: float | None) -> float:
     if inside > 0.0:
         bounded = t_c + sqrt(inside)  # past the sphere,
         if k is None and p.boxes:  # or past every box, whichever comes first
-            last, grow = 0.0, 2.0 * hit
+            last, grow = 0.0, BOX_GROWTH * hit
             for lo, hi in p.boxes:
                 leave = box_exit(o, l, lo, hi, grow)
                 if leave > last:
@@ -241,8 +244,8 @@ def glsl(p: Plan, soft: bool, lit, name: str = "shadow_escape", helper: bool = T
                      .replace("SOFT_PLANE", GLSL_SOFT_PLANE if soft else "") for n, offset in p.planes)
     boxes = ""
     if not soft and p.boxes:
-        exits = [f"box_exit(o, l, {lit.vec(lo)} - vec3r(2.0 * hit), {lit.vec(hi)} + vec3r(2.0 * hit))"
-                 for lo, hi in p.boxes]
+        grow = f"vec3r({lit.num(BOX_GROWTH)} * hit)"
+        exits = [f"box_exit(o, l, {lit.vec(lo)} - {grow}, {lit.vec(hi)} + {grow})" for lo, hi in p.boxes]
         last = exits[0]
         for more in exits[1:]:
             last = f"max({last}, {more})"
@@ -282,7 +285,7 @@ def clear_pixels(p: Plan, view: View, hit: float) -> list[bytearray] | None:
     for n, _ in p.planes:
         _mark_toward_plane(rows, view, n)
     for lo, hi in p.boxes if p.radius > 0.0 else ():
-        square = _box_on_screen(view, lo, hi, 2.0 * hit)
+        square = _box_on_screen(view, lo, hi, BOX_GROWTH * hit)
         if square is None:
             return None
         i0, i1, j0, j1 = square
@@ -294,13 +297,16 @@ def clear_pixels(p: Plan, view: View, hit: float) -> list[bytearray] | None:
 def _mark_toward_plane(rows: list[bytearray], view: View, n: Vec3) -> None:
     """Mark the pixels with a ray that does not recede from the plane of normal n.  Along
     the ray through the image point (u, v), n . d has the sign of b(u, v) = alpha u + beta v
-    + gamma (camera.py's rule, unnormalised), linear: over a grown square it is least at a
-    corner, so a row's pixels that recede are those between two bounds on i."""
-    a, h, width, height = view.aspect, view.h, view.width, view.height
-    n_right, n_up, n_forward = (sum(n[k] * e[k] for k in range(3)) for e in (view.right, view.true_up, view.forward))
-    alpha = 2.0 * a * h * n_right / width
-    beta = -2.0 * h * n_up / height
-    gamma = n_forward + h * n_up - a * h * n_right
+    + gamma (camera.View.direction_at), linear: over a grown square it is least at a corner,
+    so a row's pixels that recede are those between two bounds on i."""
+
+    def n_dot_d(u: float, v: float) -> float:
+        d = view.direction_at(u, v)
+        return n[0] * d[0] + n[1] * d[1] + n[2] * d[2]
+
+    gamma = n_dot_d(0.0, 0.0)
+    alpha, beta = n_dot_d(1.0, 0.0) - gamma, n_dot_d(0.0, 1.0) - gamma
+    width = view.width
     m, least = PIXEL_MARGIN, RECEDING
     for j, row in enumerate(rows):
         first, last = 0, width  # the receding pixels of the row: first <= i < last
@@ -325,21 +331,11 @@ def _box_on_screen(view: View, lo: Vec3, hi: Vec3, grow: float) -> tuple[int, in
     """(i0, i1, j0, j1): the pixels whose grown squares meet the projection of the box grown
     by ``grow``, which is inside its corners' (a convex box in front of the camera); None
     where a corner is not in front of it.  Clamped to the image."""
-    o, f = view.origin, view.forward
-    us, vs = [], []
-    for x in (lo[0] - grow, hi[0] + grow):
-        for y in (lo[1] - grow, hi[1] + grow):
-            for z in (lo[2] - grow, hi[2] + grow):
-                w = (x - o[0], y - o[1], z - o[2])
-                depth = w[0] * f[0] + w[1] * f[1] + w[2] * f[2]
-                if not depth > 1e-9 * sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]):
-                    return None  # behind the camera, beside it, or beyond a float's range
-                sx = (w[0] * view.right[0] + w[1] * view.right[1] + w[2] * view.right[2]) / depth
-                sy = (w[0] * view.true_up[0] + w[1] * view.true_up[1] + w[2] * view.true_up[2]) / depth
-                us.append((sx / (view.aspect * view.h) + 1.0) * 0.5 * view.width)
-                vs.append((1.0 - sy / view.h) * 0.5 * view.height)
-    if not all(isfinite(c) for c in us + vs):
+    corners = [view.image_point((x, y, z)) for x in (lo[0] - grow, hi[0] + grow)
+               for y in (lo[1] - grow, hi[1] + grow) for z in (lo[2] - grow, hi[2] + grow)]
+    if None in corners:
         return None
+    us, vs = [c[0] for c in corners], [c[1] for c in corners]
     m = PIXEL_MARGIN
     i0, i1 = floor(min(us) - m) - 1, ceil(max(us) + m) + 1
     j0, j1 = floor(min(vs) - m) - 1, ceil(max(vs) + m) + 1

@@ -152,6 +152,12 @@ def ray_marcher(scene: Scene, sdf: SDF, parts: Parts = REFERENCE) -> Callable[[V
         sdf, o, d, r.max_steps, r.epsilon, r.max_distance, r.relative_epsilon, before, r.relaxation, reach)
 
 
+def primary_escape(scene: Scene) -> escape.Plan | None:
+    """Where primary rays may stop (escape.for_rays); never with the "steps" shading, whose
+    picture shows every step."""
+    return None if scene.render.shading == "steps" else escape.for_rays(scene)
+
+
 def make_shader(scene: Scene, parts: Parts = REFERENCE) -> Shader:
     r = scene.render
     sdf = parts.sdf or compile_distance(scene_root(scene))
@@ -159,7 +165,7 @@ def make_shader(scene: Scene, parts: Parts = REFERENCE) -> Shader:
     colour_of_hit = _hit_colour(scene, sdf, parts)
     bg = r.background
     march_ray = ray_marcher(scene, sdf, parts)
-    way_out = None if steps_mode else escape.for_rays(scene)  # the steps picture shows every step
+    way_out = primary_escape(scene)
 
     def shader(origin: Vec3, d: Vec3) -> tuple[float, float, float, float, float, float]:
         if way_out is None:
@@ -340,8 +346,8 @@ def _start_worker(scene: Scene, parts: Parts = REFERENCE) -> None:
 def _clear_rows(scene: Scene, view: View, parts: Parts) -> list[bytearray] | None:
     """Where every ray of a pixel stops at its first sample (escape.clear_pixels), with the
     reference's march and camera: such pixels all look alike, and _render_rows copies one."""
-    way_out = escape.for_rays(scene)
-    if parts is not REFERENCE or way_out is None or scene.render.shading == "steps":
+    way_out = primary_escape(scene)
+    if parts is not REFERENCE or way_out is None:
         return None
     return escape.clear_pixels(way_out, view, scene.render.epsilon)
 

@@ -87,18 +87,19 @@ def test_the_check_above_catches_a_sphere_too_small():
     assert escapes_checked(scene, sdf, wrong, 11)[1] > 0
 
 
+def shrunk(box, by=0.6):
+    lo, hi = box
+    mid = [0.5 * (a + b) for a, b in zip(lo, hi, strict=True)]
+    return (tuple(m + by * (a - m) for m, a in zip(mid, lo, strict=True)),
+            tuple(m + by * (b - m) for m, b in zip(mid, hi, strict=True)))
+
+
 def test_the_check_above_catches_boxes_too_small():
     """The boxes' exits decide the escape where they come before the sphere's: shrunk, they break it."""
     scene = load_scene(next(p for p in lesson_scenes() if p.stem == "mirrors"))
     sdf = compile_distance(scene_root(scene))
     right = escape.plan(scene)
     assert len(right.boxes) == 3
-
-    def shrunk(box):
-        lo, hi = box
-        mid = [0.5 * (a + b) for a, b in zip(lo, hi, strict=True)]
-        return (tuple(m + 0.6 * (a - m) for m, a in zip(mid, lo, strict=True)),
-                tuple(m + 0.6 * (b - m) for m, b in zip(mid, hi, strict=True)))
 
     wrong = dataclasses.replace(right, boxes=tuple(shrunk(b) for b in right.boxes))
     aimed = []  # level rays (a ray nearing the floor never escapes) from 4 away through each box's middle
@@ -262,13 +263,6 @@ def test_clear_pixels_are_found_where_rays_miss_everything():
         share[stem] = sum(row.count(0) for row in rows) / (64 * 48)
     assert share["sphere_mask"] > 0.6 and share["antialias"] > 0.6  # one object on an empty sky
     assert 0.1 < share["shadows"] < 0.5  # the sky above the floor's horizon, less the objects
-
-
-def shrunk(box, by=0.6):
-    lo, hi = box
-    mid = [0.5 * (a + b) for a, b in zip(lo, hi, strict=True)]
-    return (tuple(m + by * (a - m) for m, a in zip(mid, lo, strict=True)),
-            tuple(m + by * (b - m) for m, b in zip(mid, hi, strict=True)))
 
 
 def test_the_check_above_catches_boxes_too_small_on_screen():

@@ -113,14 +113,11 @@ def make_course(folder: Path) -> list[str]:
 def run_progress(args: argparse.Namespace) -> int:
     from ..course.lessons import LESSONS
 
-    if args.folder is None:  # here, or the course this folder is in
-        folder = find_course(Path.cwd())
-        if folder is None:
-            raise UsageError(f"{printable(str(Path.cwd()))}: not a course folder, nor inside one: expected "
-                             "mymarcher.py here, or the .raymarch/ that raymarch init makes here or in a folder "
-                             "above (start one with: raymarch init DIR, or name it: raymarch progress DIR)")
-    else:
-        folder = Path(args.folder)
+    folder = Path(args.folder) if args.folder is not None else find_course(Path.cwd())
+    if folder is None:  # no folder named, and here is not in a course
+        raise UsageError(f"{printable(str(Path.cwd()))}: not a course folder, nor inside one: expected "
+                         "mymarcher.py here, or the .raymarch/ that raymarch init makes here or in a folder "
+                         "above (start one with: raymarch init DIR, or name it: raymarch progress DIR)")
     if not folder.is_dir() or not is_course(folder):
         raise UsageError(f"{printable(str(folder))}: not a course folder: expected mymarcher.py, or the "
                          ".raymarch/ that raymarch init makes (start one with: raymarch init "
