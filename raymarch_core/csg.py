@@ -178,7 +178,7 @@ class Operator(Node):
             return f"{sr}smin({sa}({a}), {sb}({b}), {lit.num(k)}, {lit.num(0.25 / k)})"
         return self.GLSL_SHARP.format(a=a, b=b)
 
-    def glsl_helpers(self) -> tuple[Helper, ...]:
+    def glsl_helpers(self, lit) -> tuple[Helper, ...]:
         return (SMIN,) if self.smooth > 0.0 else ()
 
     def glsl_body(self, p: str, children: list[str], lit) -> str:
@@ -336,8 +336,8 @@ class Union(Operator):
     def cull_plan(self):
         return None if self.smooth > 0.0 else cull.plan(self.children)
 
-    def glsl_helpers(self) -> tuple[Helper, ...]:
-        return (cull.BOUND,) if self.cull_plan() is not None else super().glsl_helpers()
+    def glsl_helpers(self, lit) -> tuple[Helper, ...]:
+        return (cull.BOUND,) if self.cull_plan() is not None else super().glsl_helpers(lit)
 
     def glsl_body(self, p: str, children: list[str], lit) -> str:
         culling = self.cull_plan()

@@ -178,9 +178,9 @@ class Node:
     def helper(cls) -> Helper:
         return Helper(cls.type_name, cls.GLSL)
 
-    def glsl_helpers(self) -> tuple[Helper, ...]:
-        """The helpers this node calls in the shader: each written once per scene, after the
-        helpers it needs, however many nodes ask for it (engines/glsl/tree.py)."""
+    def glsl_helpers(self, lit) -> tuple[Helper, ...]:
+        """The helpers this node calls in the shader of ``lit``'s precision: each written once
+        per scene, after the helpers it needs, however many nodes ask for it (engines/glsl/tree.py)."""
         return (self.helper(),) if self.GLSL else ()
 
     def glsl(self, p: str, lit) -> str:

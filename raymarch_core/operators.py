@@ -447,9 +447,13 @@ class Turn(Unary):
         return turn
 
     def glsl_turn(self, p: str, lit) -> str:
+        """The turned point op_q.  Float takes GLSL's own sin and cos (float's precision, and
+        llvmpipe draws workshop's twist 18% faster so); double has none, and calls SIN_COS."""
         k, angle = lit.num(radians(self.rate)), f"op_w.{'xyz'[self.ANGLE_OF]}"
+        turn = (f"sin_cos({k} * {angle}, op_s, op_c);" if lit.double else
+                f"op_s = sin({k} * {angle});\n    op_c = cos({k} * {angle});")
         return (f"    vec3r op_w = {p}.{axes.swizzle(self.axis)};\n"
-                f"    real op_s, op_c;\n    sin_cos({k} * {angle}, op_s, op_c);\n"
+                f"    real op_s, op_c;\n    {turn}\n"
                 f"    vec3r op_q = vec3r(op_c * op_w.x - op_s * op_w.y, op_s * op_w.x + op_c * op_w.y, op_w.z)"
                 f".{axes.inverse_swizzle(self.axis)};\n")
 
@@ -471,8 +475,8 @@ class Turn(Unary):
 
         return turned
 
-    def glsl_helpers(self) -> tuple[Helper, ...]:
-        return (Cylinder.helper(), SIN_COS)  # the region's cylinder; sin and cos written out
+    def glsl_helpers(self, lit) -> tuple[Helper, ...]:
+        return (Cylinder.helper(),) + ((SIN_COS,) if lit.double else ())  # the region's cylinder; sin and cos
 
     def glsl_region(self, p: str, lit) -> str:
         return self.region().glsl(p, lit)

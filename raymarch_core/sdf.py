@@ -275,7 +275,7 @@ real sd_torus_implicit(vec3r q, real r1, real r2) {
 }
 """
 
-    def glsl_helpers(self) -> tuple[Helper, ...]:
+    def glsl_helpers(self, lit) -> tuple[Helper, ...]:
         if self.formula == "exact":
             return (Helper("torus", self.GLSL_EXACT),)
         return (Helper("torus_implicit", self.GLSL_IMPLICIT),)

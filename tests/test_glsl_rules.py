@@ -13,6 +13,7 @@ from registry import CAMERA, example_table
 
 from raymarch_core import csg, cull, escape, operators
 from raymarch_core.engines.glsl import generate, templates
+from raymarch_core.engines.glsl.tree import Literals
 from raymarch_core.nodes import NODE_TYPES
 from raymarch_core.scene import scene_from_dict
 
@@ -33,7 +34,7 @@ def sources() -> dict[str, str]:
     tables = [dict(example_table(name, k, True)) for name, cls in NODE_TYPES.items() for k in range(len(cls.EXAMPLES))]
     scene = scene_from_dict({"format": 1, "camera": dict(CAMERA), "objects": tables}, "rules.toml")
     for node in (n for obj in scene.objects for n in obj.walk()):
-        for helper in node.glsl_helpers():
+        for helper in node.glsl_helpers(Literals(double=True)):
             found[f"helper {helper.name}"] = helper.source
     found["the generated faces"] = generate(scene, "double").split("real scene_sdf", 1)[0]
     return found

@@ -217,6 +217,24 @@ def test_every_key_in_the_help_is_handled():
     assert any(line.strip().startswith("1-6") for line in preview.HELP)
 
 
+@pytest.mark.parametrize("scene_file", sorted(SCENES.glob("lesson*/*.toml")) + sorted(SCENES.glob("gallery/*.toml")),
+                         ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_the_shader_depends_on_neither_camera_nor_size(scene_file):
+    """The window generates a scene's shader once per scene file and setting, not per frame
+    (Preview.shader_source): so an orbit, a zoom or a drag's smaller frame may not change it."""
+    from dataclasses import replace
+
+    from raymarch_core.engines.glsl import generate
+
+    scene = load_scene(scene_file)
+    moved = replace(scene.with_render(width=37, height=211),
+                    camera=replace(scene.camera, position=(-3.0, 0.25, -4.5)))
+    for precision in ("single", "double"):
+        assert generate(moved, precision) == generate(scene, precision), (
+            f"{scene_file.name}: the generated shader changed with the camera or the size; the preview "
+            "would show a stale shader (make it a uniform, or key Preview.shader_source by it)")
+
+
 def test_missing_or_broken_scene_at_start_exits_2(tmp_path, display):
     env = dict(os.environ, DISPLAY=display)
     for scene in (tmp_path / "missing.toml", SCENES / ".." / "README.md"):

@@ -13,8 +13,9 @@ Drag with the mouse to orbit the camera around its target; scroll to zoom.  Keys
     H    this help                          Esc     quit
 
 The scene renders exactly as ``--engine gl`` does (the same shader, into a float
-target), then a display pass encodes it to sRGB and draws the text overlay: the
-frame time and settings, the help, or a load error (the last good scene stays).
+target), then a display pass encodes it to sRGB, and the text overlay is blended over the
+window's top rows: the frame time and settings, the help, or a load error (the last good
+scene stays).
 
 A frame is drawn only when something changed (a key, the mouse, the window's size, the
 scene file): an idle window draws nothing and sleeps between looks at its events.
@@ -56,10 +57,9 @@ void main() {
 """
 DISPLAY_FRAGMENT = """#version 330 core
 in vec2 uv;
-uniform sampler2D image;    // linear RGB, as the gl engine renders it
-uniform sampler2D overlay;  // RGBA text, top row first: a strip across the top of the window
-uniform float overlay_share; // the strip's height over the window's
-uniform bool show_overlay;
+uniform sampler2D image;    // linear RGB, as the gl engine renders it, at the window's size
+uniform vec2 part;          // the share of it the scene pass drew, from the lower left corner
+uniform vec2 texel;         // one texel, in texture coordinates
 uniform float weight;       // 1 / the passes added into the image (anti-aliasing), else 1
 out vec4 colour;
 vec3 srgb(vec3 c) {         // image.srgb_encode
@@ -67,10 +67,20 @@ vec3 srgb(vec3 c) {         // image.srgb_encode
     return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
 }
 void main() {
-    vec3 scene = srgb(weight * texture(image, uv).rgb);
-    vec2 at = vec2(uv.x, (1.0 - uv.y) / overlay_share);
-    vec4 text = at.y <= 1.0 ? texture(overlay, at) : vec4(0.0);
-    colour = vec4(show_overlay ? mix(scene, text.rgb, text.a) : scene, 1.0);
+    colour = vec4(srgb(weight * LINEAR), 1.0);
+}
+"""
+WHOLE = "texelFetch(image, ivec2(gl_FragCoord.xy), 0).rgb"
+"""The display pass's read where the scene pass drew the whole window: one texel per pixel."""
+SCALED = "texture(image, clamp(uv * part, 0.5 * texel, part - 0.5 * texel)).rgb"
+"""And where a drag drew a smaller frame into the image's corner: scaled up, bilinear.  Two
+programs, not a branch: llvmpipe paid for both reads, on a uniform's branch too."""
+OVERLAY_FRAGMENT = """#version 330 core
+uniform sampler2D overlay;  // RGBA text, top row first: the strip across the top of the window
+uniform int top;            // the window's height: row 0 of the strip is its top row
+out vec4 colour;            // blended over the scene by its alpha
+void main() {
+    colour = texelFetch(overlay, ivec2(gl_FragCoord.x, top - 1 - int(gl_FragCoord.y)), 0);
 }
 """
 
@@ -133,8 +143,15 @@ class Preview(mglw.WindowConfig):
         self.reload()
         if self.base is None:
             raise SystemExit(2)
-        self.display = self.ctx.program(vertex_shader=DISPLAY_VERTEX, fragment_shader=DISPLAY_FRAGMENT)
-        self.quad = self.ctx.vertex_array(self.display, [])
+        self.displays = {}  # the display pass, for the whole window (True) and a drag's corner
+        for whole, read in ((True, WHOLE), (False, SCALED)):
+            program_ = self.ctx.program(vertex_shader=DISPLAY_VERTEX,
+                                        fragment_shader=DISPLAY_FRAGMENT.replace("LINEAR", read))
+            self.displays[whole] = (program_, self.ctx.vertex_array(program_, []))
+        self.text = self.ctx.program(vertex_shader=DISPLAY_VERTEX, fragment_shader=OVERLAY_FRAGMENT)
+        self.text_quad = self.ctx.vertex_array(self.text, [])
+        self.source_key: tuple | None = None  # what the scene's shader below was generated for
+        self.source = ""
         self.targets: tuple | None = None
         self.overlay = self.ctx.texture((1, 1), 4)
         self.overlay_text = None
@@ -213,16 +230,18 @@ class Preview(mglw.WindowConfig):
         self.reduced = reduced and (width, height) != tuple(self.wnd.buffer_size)
         self.drawn += 1
         scene = self.scene(width, height)
-        if self.targets is None or self.targets[0].size != (width, height):
-            self.targets = (self.ctx.texture((width, height), 4, dtype="f4"),
-                            self.ctx.texture((width, height), 4, dtype="f4"))
+        window = tuple(self.wnd.buffer_size)
+        if self.targets is None or self.targets[0].size != window:  # a drag's frame draws into a corner
+            for target in self.targets or ():
+                target.release()
+            self.targets = (self.ctx.texture(window, 4, dtype="f4"), self.ctx.texture(window, 4, dtype="f4"))
             self.fbo = self.ctx.framebuffer(color_attachments=list(self.targets))
         try:
-            prog = program(generate(scene, self.precision), self.ctx)
+            prog = program(self.shader_source(scene), self.ctx)
         except RuntimeError as err:  # no fp64, or a shader the driver refused
             self.error = str(err).splitlines()[0]
             self.precision = "single"
-            prog = program(generate(scene, self.precision), self.ctx)
+            prog = program(self.shader_source(scene), self.ctx)
         set_uniforms(prog, scene, width, height)
         self.fbo.use()
         self.ctx.viewport = (0, 0, width, height)
@@ -232,13 +251,14 @@ class Preview(mglw.WindowConfig):
         self.wnd.use()
         self.ctx.viewport = (0, 0, *self.wnd.buffer_size)
         self.targets[0].use(0)
-        self.update_overlay(*self.wnd.buffer_size)
-        self.overlay.use(1)
-        self.display["image"], self.display["overlay"] = 0, 1
-        self.display["overlay_share"] = self.overlay.size[1] / self.wnd.buffer_size[1]
-        self.display["show_overlay"] = not self.clean
-        self.display["weight"] = weight
-        self.quad.render(vertices=3)
+        display, quad = self.displays[(width, height) == window]
+        display["image"], display["weight"] = 0, weight
+        if "part" in display:
+            display["part"] = (width / window[0], height / window[1])
+            display["texel"] = (1.0 / window[0], 1.0 / window[1])
+        quad.render(vertices=3)
+        if not self.clean:
+            self.draw_overlay(*self.wnd.buffer_size)
         self.ctx.finish()
         seconds = time.perf_counter() - start
         self.pixel_seconds = seconds / (width * height * max(1, self.drawn_passes))  # a drag frame is one pass
@@ -257,6 +277,31 @@ class Preview(mglw.WindowConfig):
                     print(f"anti-aliased picture ({self.all_passes} passes) complete in "
                           f"{1000 * whole[len(whole) // 2]:.2f} ms median over {len(whole)}", flush=True)
                 self.wnd.close()
+
+    def shader_source(self, scene: Scene) -> str:
+        """The scene's generated shader.  The camera and the size are uniforms, so the source
+        depends only on the scene file and the settings: it is generated again when one of
+        them changes, not every frame (tests/test_preview.py checks that independence)."""
+        key = (self.base, tuple(sorted(self.settings.items())), self.precision)
+        if key != self.source_key:
+            self.source, self.source_key = generate(scene, self.precision), key
+        return self.source
+
+    def draw_overlay(self, width: int, height: int) -> None:
+        """The text strip, blended over the top rows of the window (only there: a pass over
+        the whole window for a strip cost about a millisecond a frame on llvmpipe)."""
+        self.update_overlay(width, height)
+        self.overlay.use(1)
+        self.text["overlay"], self.text["top"] = 1, height
+        strip = self.overlay.size[1]
+        self.ctx.viewport = (0, height - strip, width, strip)
+        self.ctx.enable(moderngl.BLEND)
+        self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        try:
+            self.text_quad.render(vertices=3)
+        finally:
+            self.ctx.disable(moderngl.BLEND)
+            self.ctx.viewport = (0, 0, width, height)
 
     def draw_scene(self, prog, samples: int, picture: tuple) -> float:
         """The scene pass; with anti-aliasing, passes at the sub-pixel offsets (camera.sub_pixels)

@@ -9,7 +9,8 @@ double shader must match the float64 reference to double precision, so every pie
 here and in the node types' faces keeps two rules (tests/test_glsl_rules.py checks them):
 
 - no ``sin``, ``cos`` (or other transcendental) call: GL_ARB_gpu_shader_fp64 has none for
-  double; write them out (operators.SIN_COS), or use sqrt, which it has;
+  double; write them out (operators.SIN_COS), or use sqrt, which it has (the one text that
+  differs by precision: in float a turn calls float's own sin and cos, which llvmpipe draws faster);
 - no decimal literal that float and double would round differently from the reference's
   value: a literal of more than 8 significant digits is a float-exact binary fraction
   (the pieces of pi / 2 in SIN_COS), or is written as an expression (``sqrt(real(3.0))``).

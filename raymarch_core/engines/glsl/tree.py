@@ -55,7 +55,7 @@ class TreeWriter:
 
         root = scene_root(self.scene)
         nodes = root.walk() if root is not None else ()  # the top-level union too
-        return [helper.source for helper in helper_order(h for node in nodes for h in node.glsl_helpers())]
+        return [helper.source for helper in helper_order(h for node in nodes for h in node.glsl_helpers(self.lit))]
 
     def node_function(self, node: Node) -> str:
         """Emit ``real n<k>(vec3r p)`` for a node (children first); return its name."""
