@@ -152,7 +152,7 @@ class Preview(mglw.WindowConfig):
         self.text_quad = self.ctx.vertex_array(self.text, [])
         self.source_key: tuple | None = None  # what the scene's shader below was generated for
         self.source = ""
-        self.targets: tuple | None = None
+        self.colour_target = None  # the scene pass's float colour target, at the window's size
         self.overlay = self.ctx.texture((1, 1), 4)
         self.overlay_text = None
         self.overlay_at = 0.0
@@ -231,11 +231,13 @@ class Preview(mglw.WindowConfig):
         self.drawn += 1
         scene = self.scene(width, height)
         window = tuple(self.wnd.buffer_size)
-        if self.targets is None or self.targets[0].size != window:  # a drag's frame draws into a corner
-            for target in self.targets or ():
-                target.release()
-            self.targets = (self.ctx.texture(window, 4, dtype="f4"), self.ctx.texture(window, 4, dtype="f4"))
-            self.fbo = self.ctx.framebuffer(color_attachments=list(self.targets))
+        if self.colour_target is None or self.colour_target.size != window:  # a drag's frame draws into a corner
+            if self.colour_target is not None:
+                self.colour_target.release()
+            # the colour alone: the shader's second output (Z and steps, for render_gl) is not
+            # shown, and a second float target cost about half a millisecond a frame
+            self.colour_target = self.ctx.texture(window, 4, dtype="f4")
+            self.fbo = self.ctx.framebuffer(color_attachments=[self.colour_target])
         try:
             prog = program(self.shader_source(scene), self.ctx)
         except RuntimeError as err:  # no fp64, or a shader the driver refused
@@ -250,7 +252,7 @@ class Preview(mglw.WindowConfig):
         weight = self.draw_scene(prog, 1 if reduced else scene.render.samples, (scene, self.precision))
         self.wnd.use()
         self.ctx.viewport = (0, 0, *self.wnd.buffer_size)
-        self.targets[0].use(0)
+        self.colour_target.use(0)
         display, quad = self.displays[(width, height) == window]
         display["image"], display["weight"] = 0, weight
         if "part" in display:
