@@ -1,7 +1,7 @@
 """Frame time of `raymarch preview` in a real window at 640x480, on each lesson scene:
 the full still frame and a drag frame, side by side, and the CPU an idle window uses.
 
-    python benchmarks/preview_fps.py [--markdown FILE] [--frames N] [--baseline DIR] [--lessons 1-5|6|all]
+    python benchmarks/preview_fps.py [--markdown FILE] [--frames N] [--runs R] [--baseline DIR] [--lessons 1-5|6|all]
 
 Starts Xvfb (Mesa llvmpipe renders the window's GL), runs the preview with
 ``--benchmark N`` (full frames) and ``--benchmark-drag N`` (every frame a drag step, at
@@ -11,7 +11,9 @@ anti-aliased scene's still frame adds one pass: the time until every pass is in 
 own column); then
 opens one window, leaves it idle for 5 s and reads its CPU time from /proc.  With
 --baseline DIR (another checkout, e.g. a git worktree of an older commit), its still
-frame is measured too, in the same run.
+frame is measured too, in the same run.  With --runs R, each figure is the median of R
+windows, the checkouts' taken in turns (the machine's speed drifts by a fifth and more
+from minute to minute).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import statistics
 import subprocess
 import sys
 import time
@@ -34,6 +37,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--markdown")
     parser.add_argument("--frames", type=int, default=30)
+    parser.add_argument("--runs", type=int, default=1, help="windows per figure, their median")
     parser.add_argument("--baseline", help="another checkout whose still frames to measure beside these")
     add_lessons_option(parser)
     args = parser.parse_args()
@@ -42,7 +46,7 @@ def main() -> None:
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     time.sleep(1.0)
     env = dict(os.environ, DISPLAY=f":{number}")
-    lines = [f"Machine: {machine()}; Xvfb, Mesa llvmpipe.", "",
+    lines = [f"Machine: {machine()}; Xvfb, Mesa llvmpipe; median of {args.runs} window(s) a figure.", "",
              "| scene | still frame (median) | fps | anti-aliased picture complete | drag frame (median) | at | fps |"
              + (" baseline still frame | fps |" if args.baseline else ""),
              "|---|---:|---:|---:|---:|---|---:|" + ("---:|---:|" if args.baseline else "")]
@@ -58,12 +62,20 @@ def main() -> None:
 
     try:
         for path in scenes_of(args.lessons):
-            still, _, whole = frame(path, "--benchmark")
-            drag, size, _ = frame(path, "--benchmark-drag")
+            stills, drags, olds = [], [], []
+            for _ in range(args.runs):
+                stills.append(frame(path, "--benchmark"))
+                drags.append(frame(path, "--benchmark-drag"))
+                if args.baseline:
+                    olds.append(frame(path, "--benchmark", Path(args.baseline))[0])
+            still = statistics.median(s[0] for s in stills)
+            wholes = [s[2] for s in stills if s[2] is not None]
+            whole = statistics.median(wholes) if wholes else None
+            drag, size = sorted(d[:2] for d in drags)[len(drags) // 2]
             lines.append(f"| {path.parent.name}/{path.stem} | {still:.1f} ms | {1000 / still:.0f} | "
                          f"{f'{whole:.0f} ms' if whole else ''} | {drag:.1f} ms | {size} | {1000 / drag:.0f} |")
             if args.baseline:
-                old, _, _ = frame(path, "--benchmark", Path(args.baseline))
+                old = statistics.median(olds)
                 lines[-1] += f" {old:.1f} ms | {1000 / old:.0f} |"
             print(lines[-1], flush=True)
         lines += ["", idle(env)]

@@ -333,6 +333,12 @@ class Union(Operator):
             return super().distance(children)
         return cull.compile_plan(culling, children, bound or box_distance)
 
+    def sample(self, children: tuple, material: int):
+        culling = self.cull_plan()
+        if culling is None:
+            return super().sample(children, material)
+        return cull.compile_sample_plan(culling, children, box_distance)
+
     def cull_plan(self):
         return None if self.smooth > 0.0 else cull.plan(self.children)
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from .nodes import SDF, Bounds, Helper, Node
+from .nodes import SDF, Bounds, Helper, Node, Sample
 from .transform import placed_bounds
 
 Box = tuple[tuple[float, float, float], tuple[float, float, float]]
@@ -166,6 +166,72 @@ def _step(part, children: tuple[SDF, ...], bound: Callable[[Box], SDF]) -> Step:
         return second(x, y, z, first(x, y, z, d))
 
     return group
+
+
+# --- the material: the same plan, where a ray hit -------------------------------------------
+# Union.sample's rule: the distance is the min, the material that of the first child (in the
+# children's order) whose distance is that min.  On the plan, the children come in another
+# order, so a tie goes to the lower index; and a box lets its children in on a tie, and a little
+# past it (the rounded box distance may exceed a child's own by an ulp or so), so a child left
+# out is strictly farther and could not have won.  The same material, where the lookup
+# evaluated every child.  Not counted (checks/cost.py).  The reference's alone: in the shader
+# (llvmpipe) the culled lookup cost as much as the plain one, so the shader evaluates them all.
+
+TIE_SLACK = 1e-9
+"""How far past the best distance, relative to 1 + |d|, a box still lets its children in for the
+material lookup: double's rounding, with room to spare."""
+
+
+def nearer(box: float, d: float) -> bool:
+    """Whether a box at distance ``box`` may hold a child as near as ``d``, a tie included."""
+    return box <= d + TIE_SLACK * (1.0 + abs(d))
+
+Best = tuple[float, int, int]
+"""(the smallest distance so far, its material, the index of the child that gave it)."""
+
+SampleStep = Callable[[float, float, float, Best], Best]
+
+
+def compile_sample_plan(p: Plan, children: tuple[Sample, ...], bound: Callable[[Box], SDF]) -> Sample:
+    always = [(k, children[k]) for k in p.always]
+    held = _sample_step(p.boxed, children, bound)
+
+    def union(x: float, y: float, z: float) -> tuple[float, int]:
+        best: Best = (1e30, 0, len(children))
+        for k, g in always:
+            e, m = g(x, y, z)
+            if e < best[0] or (e == best[0] and k < best[2]):
+                best = (e, m, k)
+        d, m, _ = held(x, y, z, best)
+        return d, m
+
+    return union
+
+
+def _sample_step(part, children: tuple[Sample, ...], bound: Callable[[Box], SDF]) -> SampleStep:
+    if isinstance(part, tuple):
+        steps = [_sample_step(q, children, bound) for q in part]
+
+        def sequence(x: float, y: float, z: float, best: Best) -> Best:
+            for step in steps:
+                best = step(x, y, z, best)
+            return best
+
+        return sequence
+    if isinstance(part, Item):
+        g, k = children[part.index], part.index
+
+        def plain(x: float, y: float, z: float, best: Best) -> Best:
+            e, m = g(x, y, z)
+            return (e, m, k) if e < best[0] or (e == best[0] and k < best[2]) else best
+
+        if part.box is None:
+            return plain
+        test = bound(part.box)
+        return lambda x, y, z, best: plain(x, y, z, best) if nearer(test(x, y, z), best[0]) else best
+    test = bound(part.box)
+    first, second = (_sample_step(q, children, bound) for q in part.parts)
+    return lambda x, y, z, best: second(x, y, z, first(x, y, z, best)) if nearer(test(x, y, z), best[0]) else best
 
 
 # --- the shader: nested ifs ---------------------------------------------------------------

@@ -64,6 +64,53 @@ def test_a_culled_union_gives_the_same_distance_bit_for_bit(path):
         assert culled(*p) == plain(*p), p
 
 
+TIES = """format = 1
+[camera]
+position = [0.0, 1.0, 6.0]
+target = [0.0, 0.0, 0.0]
+[materials.a]
+color = [1.0, 0.0, 0.0]
+[materials.b]
+color = [0.0, 1.0, 0.0]
+[materials.c]
+color = [0.0, 0.0, 1.0]
+""" + "".join(f"""[[objects]]
+type = "box"
+center = [{x}, 0.0, {z}]
+half_size = [0.5, 0.5, 0.5]
+material = "{m}"
+""" for x, z, m in ((-1.0, 0.0, "a"), (1.0, 0.0, "b"), (0.0, 1.5, "c"), (0.0, -1.5, "a")))
+"""Four boxes in mirror pairs: on the planes x = 0 and z = 0 two of them are exactly as far,
+and a box's bound is its own formula, so a culled lookup meets ties at its box tests too."""
+
+
+def sample_points():
+    grid = [(0.25 * i, 0.25 * j, 0.25 * k) for i in range(-12, 13) for j in range(-4, 5) for k in range(-12, 13)]
+    return grid + points(11, 1500, 6.0)
+
+
+@pytest.mark.parametrize("path", [*SCENES, "ties"], ids=lambda p: p if p == "ties" else f"{p.parent.name}/{p.stem}")
+def test_a_culled_union_gives_the_same_material_as_every_child_evaluated(path, monkeypatch):
+    """Union.sample on the plan (cull.compile_sample_plan): the material of the first child, in
+    the children's order, at the smallest distance, as Operator.sample evaluates it."""
+    from raymarch_core.compile import compile_sample
+    from raymarch_core.scene import loads_scene
+
+    scene = loads_scene(TIES, "ties.toml") if path == "ties" else load_scene(path)
+    root = scene_root(scene)
+    if root is None:
+        return
+    culled = compile_sample(root, scene)
+    monkeypatch.setattr(Union, "sample", Operator.sample)
+    plain = compile_sample(root, scene)
+    ties = 0
+    for p in sample_points():
+        got, want = culled(*p), plain(*p)
+        assert got == want, f"at {p}: distance and material {got}, where every child evaluated gives {want}"
+        ties += path == "ties" and p[0] == 0.0 and p[2] == 0.0
+    assert path != "ties" or ties > 0
+
+
 @pytest.mark.parametrize("path", [p for p in lesson_scenes() if scene_root(load_scene(p)) is not None],
                          ids=lambda p: p.stem)
 def test_culling_gives_the_same_hits_and_picture(path):
