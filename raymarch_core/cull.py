@@ -132,14 +132,7 @@ def compile_plan(p: Plan, children: tuple[SDF, ...], bound: Callable[[Box], SDF]
 
 def _step(part, children: tuple[SDF, ...], bound: Callable[[Box], SDF]) -> Step:
     if isinstance(part, tuple):  # one after the other
-        steps = [_step(q, children, bound) for q in part]
-
-        def sequence(x: float, y: float, z: float, d: float) -> float:
-            for step in steps:
-                d = step(x, y, z, d)
-            return d
-
-        return sequence
+        return _in_turn([_step(q, children, bound) for q in part])
     if isinstance(part, Item):
         f = children[part.index]
         if part.box is None:
@@ -166,6 +159,18 @@ def _step(part, children: tuple[SDF, ...], bound: Callable[[Box], SDF]) -> Step:
         return second(x, y, z, first(x, y, z, d))
 
     return group
+
+
+def _in_turn(steps: list) -> Callable:
+    """Steps one after the other, each given what the one before returned (a Step's d, a
+    SampleStep's best)."""
+
+    def sequence(x: float, y: float, z: float, carried):
+        for step in steps:
+            carried = step(x, y, z, carried)
+        return carried
+
+    return sequence
 
 
 # --- the material: the same plan, where a ray hit -------------------------------------------
@@ -210,14 +215,7 @@ def compile_sample_plan(p: Plan, children: tuple[Sample, ...], bound: Callable[[
 
 def _sample_step(part, children: tuple[Sample, ...], bound: Callable[[Box], SDF]) -> SampleStep:
     if isinstance(part, tuple):
-        steps = [_sample_step(q, children, bound) for q in part]
-
-        def sequence(x: float, y: float, z: float, best: Best) -> Best:
-            for step in steps:
-                best = step(x, y, z, best)
-            return best
-
-        return sequence
+        return _in_turn([_sample_step(q, children, bound) for q in part])
     if isinstance(part, Item):
         g, k = children[part.index], part.index
 

@@ -64,22 +64,11 @@ def test_a_culled_union_gives_the_same_distance_bit_for_bit(path):
         assert culled(*p) == plain(*p), p
 
 
-TIES = """format = 1
-[camera]
-position = [0.0, 1.0, 6.0]
-target = [0.0, 0.0, 0.0]
-[materials.a]
-color = [1.0, 0.0, 0.0]
-[materials.b]
-color = [0.0, 1.0, 0.0]
-[materials.c]
-color = [0.0, 0.0, 1.0]
-""" + "".join(f"""[[objects]]
-type = "box"
-center = [{x}, 0.0, {z}]
-half_size = [0.5, 0.5, 0.5]
-material = "{m}"
-""" for x, z, m in ((-1.0, 0.0, "a"), (1.0, 0.0, "b"), (0.0, 1.5, "c"), (0.0, -1.5, "a")))
+TIES = {"format": 1, "camera": {"position": [0.0, 1.0, 6.0], "target": [0.0, 0.0, 0.0]},
+        "materials": {name: {"color": colour} for name, colour in
+                      (("a", [1.0, 0.0, 0.0]), ("b", [0.0, 1.0, 0.0]), ("c", [0.0, 0.0, 1.0]))},
+        "objects": [{"type": "box", "center": [x, 0.0, z], "half_size": [0.5, 0.5, 0.5], "material": m}
+                    for x, z, m in ((-1.0, 0.0, "a"), (1.0, 0.0, "b"), (0.0, 1.5, "c"), (0.0, -1.5, "a"))]}
 """Four boxes in mirror pairs: on the planes x = 0 and z = 0 two of them are exactly as far,
 and a box's bound is its own formula, so a culled lookup meets ties at its box tests too."""
 
@@ -94,9 +83,9 @@ def test_a_culled_union_gives_the_same_material_as_every_child_evaluated(path, m
     """Union.sample on the plan (cull.compile_sample_plan): the material of the first child, in
     the children's order, at the smallest distance, as Operator.sample evaluates it."""
     from raymarch_core.compile import compile_sample
-    from raymarch_core.scene import loads_scene
+    from raymarch_core.scene import scene_from_dict
 
-    scene = loads_scene(TIES, "ties.toml") if path == "ties" else load_scene(path)
+    scene = scene_from_dict(TIES, "ties.toml") if path == "ties" else load_scene(path)
     root = scene_root(scene)
     if root is None:
         return
