@@ -74,6 +74,13 @@ def transformed(node: Node, sdf: SDF) -> SDF:
     (a, b, c), (d, e, f), (g, h, i) = rotation_matrix(*node.rotate)
     s = node.scale
     inv_s = 1.0 / s
+    if s == 1.0:  # turned and moved: the same numbers without the products by 1.0, which change none
+
+        def turned(x: float, y: float, z: float) -> float:
+            x, y, z = x - tx, y - ty, z - tz
+            return sdf(a * x + d * y + g * z, b * x + e * y + h * z, c * x + f * y + i * z)
+
+        return turned
 
     def moved(x: float, y: float, z: float) -> float:  # to_local, inlined: this is the march's hot path
         x, y, z = x - tx, y - ty, z - tz
