@@ -435,12 +435,11 @@ class Turn(Unary):
     """Which of (across, across, along) the angle grows with: along (twist), the first across (bend)."""
 
     def turned(self):
-        """p -> the child's point: (across, across, along), its across pair turned by k times the
+        """(across, across, along) -> the child's point: the across pair turned by k times the
         ANGLE_OF coordinate, back to x, y, z."""
-        split, back, k, which = axes.split(self.axis), axes.assemble(self.axis), radians(self.rate), self.ANGLE_OF
+        back, k, which = axes.assemble(self.axis), radians(self.rate), self.ANGLE_OF
 
-        def turn(x: float, y: float, z: float) -> tuple[float, float, float]:
-            w = split(x, y, z)
+        def turn(w: tuple[float, float, float]) -> tuple[float, float, float]:
             c, s = cos(k * w[which]), sin(k * w[which])
             return back(c * w[0] - s * w[1], s * w[0] + c * w[1], w[2])
 
@@ -465,10 +464,10 @@ class Turn(Unary):
         stretch = stretch or self.stretch
 
         def turned(x: float, y: float, z: float) -> float:
-            value = f(*turn(x, y, z))
+            w = split(x, y, z)
+            value = f(*turn(w))
             if divide:
-                a, b, _ = split(x, y, z)
-                rho = sqrt(a * a + b * b)
+                rho = sqrt(w[0] * w[0] + w[1] * w[1])
                 value /= stretch(rho) if rho > rho_max else (inside if inside is not None else stretch(rho_max))
             outside = region(x, y, z)
             return value if value > outside else outside
