@@ -77,6 +77,8 @@ def stepper(rest: SDF, planes: list[tuple[SDF, Vec3]], d: Vec3) -> Stepper:
     """f and s of the module text at a point of a ray along ``d``: ``rest`` is f_rest,
     ``planes`` each half-space's distance and its unit normal."""
     approaching = [(f, -(n[0] * d[0] + n[1] * d[1] + n[2] * d[2])) for f, n in planes]
+    if len(approaching) == 1:
+        return _one_plane(rest, *approaching[0])
 
     def f_and_s(x: float, y: float, z: float) -> tuple[float, float]:
         f = s = rest(x, y, z)
@@ -89,6 +91,29 @@ def stepper(rest: SDF, planes: list[tuple[SDF, Vec3]], d: Vec3) -> Stepper:
         return f, s
 
     return f_and_s
+
+
+def _one_plane(rest: SDF, plane: SDF, rate: float) -> Stepper:
+    """stepper's f and s with a single half-space (most scenes' floor), without the loop."""
+    if rate <= 0.0:  # the ray never nears the plane: the step is f_rest's
+
+        def receding(x: float, y: float, z: float) -> tuple[float, float]:
+            s = rest(x, y, z)
+            a = plane(x, y, z)
+            return (a if a < s else s), s
+
+        return receding
+
+    def nearing(x: float, y: float, z: float) -> tuple[float, float]:
+        f = s = rest(x, y, z)
+        a = plane(x, y, z)
+        if a < f:
+            f = a
+        if a / rate < s:
+            s = a / rate
+        return f, s
+
+    return nearing
 
 
 def march_along(step: Stepper, origin: Vec3, direction: Vec3, max_steps: int, epsilon: float,
