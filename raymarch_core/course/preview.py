@@ -286,7 +286,8 @@ class Preview(mglw.WindowConfig):
         them changes, not every frame (tests/test_preview.py checks that independence)."""
         key = (self.base, tuple(sorted(self.settings.items())), self.precision)
         if key != self.source_key:
-            self.source, self.source_key = generate(scene, self.precision), key
+            self.source = generate(scene, self.precision)
+        self.source_key = key  # the newest scene object: the next frame's test is by identity
         return self.source
 
     def draw_overlay(self, width: int, height: int) -> None:
