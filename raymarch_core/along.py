@@ -109,8 +109,9 @@ def _one_plane(rest: SDF, plane: SDF, rate: float) -> Stepper:
         a = plane(x, y, z)
         if a < f:
             f = a
-        if a / rate < s:
-            s = a / rate
+        along = a / rate
+        if along < s:
+            s = along
         return f, s
 
     return nearing

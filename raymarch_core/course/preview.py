@@ -253,9 +253,10 @@ class Preview(mglw.WindowConfig):
         self.wnd.use()
         self.ctx.viewport = (0, 0, *self.wnd.buffer_size)
         self.colour_target.use(0)
-        display, quad = self.displays[(width, height) == window]
+        whole = (width, height) == window
+        display, quad = self.displays[whole]
         display["image"], display["weight"] = 0, weight
-        if "part" in display:
+        if not whole:
             display["part"] = (width / window[0], height / window[1])
             display["texel"] = (1.0 / window[0], 1.0 / window[1])
         quad.render(vertices=3)
