@@ -1,8 +1,10 @@
 """Where a scene's gl frame goes: the scene pass at 640x480 as the scene has it, and without its
-ambient occlusion, without its shadows, without both, and with the "depth" shading (the primary
-march alone), each the median of --repeats draws taken in turns; then the preview's display
-pass (the sRGB encode, and the text strip blended over the top rows) for a whole frame and for
-a drag's smaller one scaled up.  The differences are what each part costs.
+ambient occlusion, without its shadows, without both, with the "depth" shading (the primary
+march alone), and as the preview's still frame draws it (straight into the window's 8-bit
+pixels, encoding them itself: preview.straight_source), each the median of --repeats draws
+taken in turns; then the preview's display pass (the sRGB encode, and the text strip blended
+over the top rows) for a whole frame and for a drag's smaller one scaled up.  The
+differences are what each part costs.
 
     python benchmarks/gl_parts.py [--repeats 15] [--markdown FILE] lesson6/workshop lesson4/mirrors ...
 
@@ -70,6 +72,18 @@ def scene_parts(path: Path, repeats: int) -> dict[str, float]:
             vao.render(vertices=3)
 
         draws[name] = draw
+    from raymarch_core.course.preview import straight_source
+
+    window = ctx.framebuffer(color_attachments=[ctx.renderbuffer(SIZE, 4)])
+    straight = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=straight_source(generate(scene, "single")))
+    set_uniforms(straight, scene, *SIZE)
+    straight_quad = ctx.vertex_array(straight, [])
+
+    def draw_straight() -> None:
+        window.use()
+        straight_quad.render(vertices=3)
+
+    draws["as it is, straight into an 8-bit target (the preview's still frame)"] = draw_straight
     return timed(draws, repeats)
 
 

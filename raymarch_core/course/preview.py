@@ -12,10 +12,13 @@ Drag with the mouse to orbit the camera around its target; scroll to zoom.  Keys
     W    write the current view back as a scene file (SCENE stem + .view.toml)
     H    this help                          Esc     quit
 
-The scene renders exactly as ``--engine gl`` does (the same shader, into a float
-target), then a display pass encodes it to sRGB, and the text overlay is blended over the
-window's top rows: the frame time and settings, the help, or a load error (the last good
-scene stays).
+The scene renders exactly as ``--engine gl`` does (the same shader), encoded to sRGB, and
+the text overlay is blended over the window's top rows: the frame time and settings, the
+help, or a load error (the last good scene stays).  A still frame without anti-aliasing has
+nothing to add up or scale, so the shader draws into the window itself and encodes its
+colour as it ends (``straight_source``); anti-aliasing's passes and a drag's smaller frame
+are drawn into a float target, which a display pass encodes.  The two give the same bytes
+(tests/test_preview_passes.py).
 
 A frame is drawn only when something changed (a key, the mouse, the window's size, the
 scene file): an idle window draws nothing and sleeps between looks at its events.
@@ -41,6 +44,7 @@ import moderngl_window as mglw
 from ..camera import sub_pixels
 from ..engines.gl import program, set_uniform, set_uniforms
 from ..engines.glsl import generate
+from ..engines.glsl.templates import OUTPUTS
 from ..scene import SHADINGS, SHADOWS, Scene, load_scene
 from ..schema import SceneError
 from ..vec import add, length, scale, sub
@@ -55,6 +59,12 @@ void main() {
     gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
 }
 """
+SRGB = """
+vec3 srgb(vec3 c) {         // image.srgb_encode
+    c = clamp(c, 0.0, 1.0);
+    return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
+}
+"""
 DISPLAY_FRAGMENT = """#version 330 core
 in vec2 uv;
 uniform sampler2D image;    // linear RGB, as the gl engine renders it, at the window's size
@@ -62,10 +72,7 @@ uniform vec2 part;          // the share of it the scene pass drew, from the low
 uniform vec2 texel;         // one texel, in texture coordinates
 uniform float weight;       // 1 / the passes added into the image (anti-aliasing), else 1
 out vec4 colour;
-vec3 srgb(vec3 c) {         // image.srgb_encode
-    c = clamp(c, 0.0, 1.0);
-    return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
-}
+""" + SRGB + """
 void main() {
     colour = vec4(srgb(weight * LINEAR), 1.0);
 }
@@ -75,6 +82,31 @@ WHOLE = "texelFetch(image, ivec2(gl_FragCoord.xy), 0).rgb"
 SCALED = "texture(image, clamp(uv * part, 0.5 * texel, part - 0.5 * texel)).rgb"
 """And where a drag drew a smaller frame into the image's corner: scaled up, bilinear.  Two
 programs, not a branch: llvmpipe paid for both reads, on a uniform's branch too."""
+STRAIGHT_OUTPUTS = """
+vec4 out_colour;  // the scene's colour, encoded by main below
+vec4 out_aux;     // not shown: the compiler drops what writes it
+"""
+STRAIGHT_MAIN = """
+layout(location = 0) out vec4 shown;  // the window's pixel
+""" + SRGB + """
+void main() {
+    scene_main();
+    shown = vec4(srgb(out_colour.rgb), 1.0);
+}
+"""
+
+
+def straight_source(source: str) -> str:
+    """The scene's generated shader, drawing into the window: its outputs made plain variables
+    and its main renamed, called by a main that ends with the display pass's encode.  The
+    still frame then skips a float target's write and read (about 1.5 ms a frame at 640x480
+    on llvmpipe, docs/PERFORMANCE.md)."""
+    if source.count(OUTPUTS) != 1 or source.count("\nvoid main() {") != 1:
+        raise ValueError("the generated shader has not one set of outputs and one main")
+    return (source.replace(OUTPUTS, STRAIGHT_OUTPUTS).replace("\nvoid main() {", "\nvoid scene_main() {")
+            + STRAIGHT_MAIN)
+
+
 OVERLAY_FRAGMENT = """#version 330 core
 uniform sampler2D overlay;  // RGBA text, top row first: the strip across the top of the window
 uniform int top;            // the window's height: row 0 of the strip is its top row
@@ -151,7 +183,8 @@ class Preview(mglw.WindowConfig):
         self.text = self.ctx.program(vertex_shader=DISPLAY_VERTEX, fragment_shader=OVERLAY_FRAGMENT)
         self.text_quad = self.ctx.vertex_array(self.text, [])
         self.source_key: tuple | None = None  # what the scene's shader below was generated for
-        self.source = ""
+        self.sources: dict[bool, str] = {}  # by straight_source or not
+        self.scene_program = self.scene_quad = None  # the last scene pass drawn, and its quad
         self.colour_target = None  # the scene pass's float colour target, at the window's size
         self.overlay = self.ctx.texture((1, 1), 4)
         self.overlay_text = None
@@ -231,35 +264,16 @@ class Preview(mglw.WindowConfig):
         self.drawn += 1
         scene = self.scene(width, height)
         window = tuple(self.wnd.buffer_size)
-        if self.colour_target is None or self.colour_target.size != window:  # a drag's frame draws into a corner
-            if self.colour_target is not None:
-                self.colour_target.release()
-            # the colour alone: the shader's second output (Z and steps, for render_gl) is not
-            # shown, and a second float target cost about half a millisecond a frame
-            self.colour_target = self.ctx.texture(window, 4, dtype="f4")
-            self.fbo = self.ctx.framebuffer(color_attachments=[self.colour_target])
-        try:
-            prog = program(self.shader_source(scene), self.ctx)
-        except RuntimeError as err:  # no fp64, or a shader the driver refused
-            self.error = str(err).splitlines()[0]
-            self.precision = "single"
-            prog = program(self.shader_source(scene), self.ctx)
+        passes = 1 if reduced else scene.render.samples  # a drag frame is one pass
+        straight = passes == 1 and (width, height) == window  # nothing to add up or scale
+        prog = self.scene_pass(scene, straight)
         set_uniforms(prog, scene, width, height)
-        self.fbo.use()
-        self.ctx.viewport = (0, 0, width, height)
-        if prog is not getattr(self, "scene_program", None):
-            self.scene_program, self.scene_quad = prog, self.ctx.vertex_array(prog, [])
-        weight = self.draw_scene(prog, 1 if reduced else scene.render.samples, (scene, self.precision))
-        self.wnd.use()
-        self.ctx.viewport = (0, 0, *self.wnd.buffer_size)
-        self.colour_target.use(0)
-        whole = (width, height) == window
-        display, quad = self.displays[whole]
-        display["image"], display["weight"] = 0, weight
-        if not whole:
-            display["part"] = (width / window[0], height / window[1])
-            display["texel"] = (1.0 / window[0], 1.0 / window[1])
-        quad.render(vertices=3)
+        if straight:
+            self.wnd.use()
+            self.ctx.viewport = (0, 0, *window)
+            self.draw_scene(prog, 1, None)
+        else:
+            self.draw_through_target(prog, scene, passes, (width, height), window)
         if not self.clean:
             self.draw_overlay(*self.wnd.buffer_size)
         self.ctx.finish()
@@ -281,15 +295,55 @@ class Preview(mglw.WindowConfig):
                           f"{1000 * whole[len(whole) // 2]:.2f} ms median over {len(whole)}", flush=True)
                 self.wnd.close()
 
-    def shader_source(self, scene: Scene) -> str:
-        """The scene's generated shader.  The camera and the size are uniforms, so the source
-        depends only on the scene file and the settings: it is generated again when one of
-        them changes, not every frame (tests/test_preview.py checks that independence)."""
+    def shader_source(self, scene: Scene, straight: bool = False) -> str:
+        """The scene's generated shader (``straight``: drawing into the window).  The camera and
+        the size are uniforms, so the source depends only on the scene file and the settings:
+        it is generated again when one of them changes, not every frame (tests/test_preview.py
+        checks that independence)."""
         key = (self.base, tuple(sorted(self.settings.items())), self.precision)
         if key != self.source_key:
-            self.source = generate(scene, self.precision)
+            source = generate(scene, self.precision)
+            self.sources = {False: source, True: straight_source(source)}
         self.source_key = key  # the newest scene object: the next frame's test is by identity
-        return self.source
+        return self.sources[straight]
+
+    def scene_pass(self, scene: Scene, straight: bool):
+        """The scene pass's program, with its quad ready; where the driver refuses it (no fp64, or
+        a shader it cannot compile), the single-precision one, the error shown."""
+        try:
+            prog = program(self.shader_source(scene, straight), self.ctx)
+        except RuntimeError as err:
+            self.error = str(err).splitlines()[0]
+            self.precision = "single"
+            prog = program(self.shader_source(scene, straight), self.ctx)
+        if prog is not self.scene_program:
+            self.scene_program, self.scene_quad = prog, self.ctx.vertex_array(prog, [])
+        return prog
+
+    def draw_through_target(self, prog, scene: Scene, passes: int, size: tuple[int, int],
+                            window: tuple[int, int]) -> None:
+        """The scene pass into the float target (a drag's smaller frame into its corner; the
+        anti-aliasing passes added up there), then the display pass, which scales and encodes it."""
+        if self.colour_target is None or self.colour_target.size != window:
+            if self.colour_target is not None:
+                self.colour_target.release()
+            # the colour alone: the shader's second output (Z and steps, for render_gl) is not
+            # shown, and a second float target cost about half a millisecond a frame
+            self.colour_target = self.ctx.texture(window, 4, dtype="f4")
+            self.fbo = self.ctx.framebuffer(color_attachments=[self.colour_target])
+        self.fbo.use()
+        self.ctx.viewport = (0, 0, *size)
+        weight = self.draw_scene(prog, passes, (scene, self.precision))
+        self.wnd.use()
+        self.ctx.viewport = (0, 0, *window)
+        self.colour_target.use(0)
+        whole = size == window
+        display, quad = self.displays[whole]
+        display["image"], display["weight"] = 0, weight
+        if not whole:
+            display["part"] = (size[0] / window[0], size[1] / window[1])
+            display["texel"] = (1.0 / window[0], 1.0 / window[1])
+        quad.render(vertices=3)
 
     def draw_overlay(self, width: int, height: int) -> None:
         """The text strip, blended over the top rows of the window (only there: a pass over
@@ -307,7 +361,7 @@ class Preview(mglw.WindowConfig):
             self.ctx.disable(moderngl.BLEND)
             self.ctx.viewport = (0, 0, width, height)
 
-    def draw_scene(self, prog, samples: int, picture: tuple) -> float:
+    def draw_scene(self, prog, samples: int, picture: tuple | None) -> float:
         """The scene pass; with anti-aliasing, passes at the sub-pixel offsets (camera.sub_pixels)
         added into the float target, which the display pass scales by the returned weight.
 

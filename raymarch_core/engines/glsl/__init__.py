@@ -44,6 +44,7 @@ from .templates import (
     MIRRORS,
     NORMAL,
     OCCLUSION,
+    OUTPUTS,
     POW_DOUBLE,
     POW_SINGLE,
     RELAXED_HARD_SHADOW,
@@ -182,7 +183,7 @@ class Generator:
 
     # --- the whole shader ----------------------------------------------------------
     def source(self) -> str:
-        parts = [self.header(), UNIFORMS, *self.settings(), COMMON]
+        parts = [self.header(), UNIFORMS, OUTPUTS, *self.settings(), COMMON]
         parts += self.tree.helpers()
         sdf = self.tree.scene_sdf(self.root)
         distance_functions = len(self.tree.functions)

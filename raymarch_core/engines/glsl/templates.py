@@ -48,7 +48,10 @@ uniform real u_max_distance;
 uniform real u_normal_epsilon;
 uniform real u_soft_k;
 uniform real u_relaxation;
+"""
 
+
+OUTPUTS = """
 layout(location = 0) out vec4 out_colour;  // linear RGB, A = primary hit
 layout(location = 1) out vec4 out_aux;     // Z (t, +inf on a miss), steps
 """
