@@ -863,6 +863,10 @@ def _repeated_along(f: SDF, k: int, s: float, a: float, b: float, limit: int) ->
         if limit >= 0:
             first = -limit if first < -limit else (limit if first > limit else first)
             last = -limit if last < -limit else (limit if last > limit else last)
+        if first == last:  # one cell, as at most points: the loop's numbers, without the loop
+            shift = first * s
+            d = f(x - shift, y, z) if k == 0 else (f(x, y - shift, z) if k == 1 else f(x, y, z - shift))
+            return d if d < 1e30 else 1e30
         best = 1e30
         for j in range(first, last + 1):
             shift = j * s
