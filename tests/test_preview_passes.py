@@ -17,8 +17,8 @@ from raymarch_core.engines.glsl import generate
 from raymarch_core.scene import load_scene
 
 SIZE = (96, 72)
-# a lit scene with shadows and a floor, a mirror's bounces, a twist (float's own sin and cos),
-# the steps shading, and a scene whose sky is a colour
+# a twist (float's own sin and cos) with hard shadows and AO, a mirror's bounces, soft shadows,
+# the steps shading, and smooth CSG
 SCENE_FILES = ["lesson6/workshop", "lesson4/mirrors", "lesson3/soft_shadows", "lesson1/sphere_steps",
                "lesson5/smooth_blend"]
 
