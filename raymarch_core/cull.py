@@ -191,6 +191,7 @@ def nearer(box: float, d: float) -> bool:
     """Whether a box at distance ``box`` may hold a child as near as ``d``, a tie included."""
     return box <= d + TIE_SLACK * (1.0 + abs(d))
 
+
 Best = tuple[float, int, int]
 """(the smallest distance so far, its material, the index of the child that gave it)."""
 
@@ -198,16 +199,12 @@ SampleStep = Callable[[float, float, float, Best], Best]
 
 
 def compile_sample_plan(p: Plan, children: tuple[Sample, ...], bound: Callable[[Box], SDF]) -> Sample:
-    always = [(k, children[k]) for k in p.always]
+    always = _in_turn([_sample_step(Item(k, None), children, bound) for k in p.always])
     held = _sample_step(p.boxed, children, bound)
+    nothing: Best = (1e30, 0, len(children))
 
     def union(x: float, y: float, z: float) -> tuple[float, int]:
-        best: Best = (1e30, 0, len(children))
-        for k, g in always:
-            e, m = g(x, y, z)
-            if e < best[0] or (e == best[0] and k < best[2]):
-                best = (e, m, k)
-        d, m, _ = held(x, y, z, best)
+        d, m, _ = held(x, y, z, always(x, y, z, nothing))
         return d, m
 
     return union
