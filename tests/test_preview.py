@@ -26,12 +26,18 @@ def display():
     for tool in ("Xvfb", "xdotool"):
         if not shutil.which(tool):
             pytest.fail(f"{tool} is missing: apt-get install xvfb xdotool (.ci/run does)")
-    number = next(n for n in range(140, 200) if not Path(f"/tmp/.X{n}-lock").exists())
-    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "640x480x24", "-nolisten", "tcp"],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 20
-    while not Path(f"/tmp/.X11-unix/X{number}").exists() and time.time() < deadline:
-        time.sleep(0.1)
+    # -displayfd: the server takes a free display number itself and writes it once it is ready.
+    # Two test workers that picked the first unlocked number each could both pick the same one,
+    # and share a display, where one's keys went to the other's window.
+    read, write = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write), "-screen", "0", "640x480x24", "-nolisten", "tcp"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(write,))
+    os.close(write)
+    with os.fdopen(read) as ready:
+        number = ready.readline().strip()
+    if not number:
+        server.kill()
+        pytest.fail(f"Xvfb did not start (exit code {server.wait(10)})")
     yield f":{number}"
     server.terminate()
     server.wait(10)
