@@ -1,7 +1,7 @@
 """Primitive SDF evaluations per pixel on every lesson scene, per phase, counted by both
 engines (raymarch_core/checks/cost.py): the figure a faster march is judged by.  Each
-scene is counted as it is, and in the same run without the steps along its half-spaces
-(along.py), without those or the escapes of primary, shadow and bounce rays (escape.py),
+scene is counted as it is, and in the same run without the steps along its half-spaces and
+boxes (along.py), without those or the escapes of primary, shadow and bounce rays (escape.py),
 and without any of them or culling (cull.py): the baseline column.  With --baseline DIR
 (another checkout, e.g. a git worktree of an older commit), that checkout's reference
 counts each scene too, in the same run.
@@ -46,7 +46,7 @@ def main() -> None:
     extra = " baseline checkout |" if theirs_then else ""
     lines = [f"Machine: {machine()}; {args.size}; mean evaluations per pixel (95th percentile of the total).", "",
              "| scene | primary | normal | shadow | reflection | total (reference) | p95 | total (gl) | "
-             "without plane steps | without those or escapes | baseline: without those or culling | change |"
+             "without along steps | without those or escapes | baseline: without those or culling | change |"
              + extra, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|" + ("---:|" if extra else "")]
     totals, befores = [], []
     for path in paths:
@@ -75,8 +75,8 @@ def main() -> None:
                  + (" |" if then else ""))
     print(lines[-2], lines[-1], sep="\n")
     lines += ["", "The gl engine's frame at 640x480 (Mesa llvmpipe, best of 5, read-back included) on the scenes "
-              "that cull, escape or step along a plane, measured side by side:", "",
-              "| scene | now | without plane steps or escapes | without those or culling | change |",
+              "that cull, escape or step along a plane or a box, measured side by side:", "",
+              "| scene | now | without along steps or escapes | without those or culling | change |",
               "|---|---:|---:|---:|---:|"]
     for path in scenes_of(args.lessons):
         scene = load_scene(path).with_render(width=640, height=480)
@@ -115,7 +115,7 @@ def no_culling():
 
 
 def no_plane_steps():
-    """Every ray marched with the lesson's plain step, as before along.py."""
+    """Every ray marched with the lesson's plain step (no steps along planes or boxes), as before along.py."""
     return replaced(along, "split", lambda scene: None)
 
 

@@ -86,10 +86,11 @@ class Branching(Generator):
 
     def shadow_parts(self) -> list[str]:
         return [self.along_or(HARD_SHADOW, "l").replace("real shadow(", "real hard_shadow("),
-                self.along_or(SOFT_SHADOW, "l").replace("real shadow(", "real soft_shadow("), GENERAL_SHADOW]
+                self.along_or(SOFT_SHADOW, "l", "everywhere").replace("real shadow(", "real soft_shadow("),
+                GENERAL_SHADOW, self.shadow_reach(False)]
 
-    def shadow_reach(self) -> str:
-        return "t_max"  # no per-scene escape (escape.py): a shadow ray marches to the light
+    def shadow_reach(self, soft: bool) -> str:
+        return "#define SHADOW_REACH t_max\n"  # no per-scene escape (escape.py): a shadow ray marches to the light
 
     def hit_and_miss(self, lit_colour: str) -> tuple[str, str]:
         return "hit_colour(o, d, p, hit)", f"(u_shading == 2 ? {HIT_COLOURS['steps']} : u_background)"

@@ -49,6 +49,7 @@ from math import ceil, floor, inf, isfinite, sqrt
 from .camera import View
 from .cull import Box, enclosing, placed_box
 from .scene import Scene
+from .spans import box_span
 from .transform import placed_halfspace
 from .vec import Vec3
 
@@ -96,24 +97,10 @@ def plan(scene: Scene) -> Plan | None:
 
 
 def box_exit(o: Vec3, l: Vec3, lo: Vec3, hi: Vec3, grow: float) -> float:
-    """Where the ray o + t l leaves the box [lo, hi] grown by ``grow`` on every side (slabs:
-    the latest entry and the earliest exit over the three axes); 0 when it never meets the
-    box at t >= 0."""
-    enter, leave = -1e30, 1e30
-    for oa, la, low, high in zip(o, l, lo, hi, strict=True):
-        low, high = low - grow, high + grow
-        if la == 0.0:
-            if oa < low or oa > high:
-                return 0.0
-            continue
-        t1, t2 = (low - oa) / la, (high - oa) / la
-        if t1 > t2:
-            t1, t2 = t2, t1
-        if t1 > enter:
-            enter = t1
-        if t2 < leave:
-            leave = t2
-    return 0.0 if enter > leave or leave < 0.0 else leave
+    """Where the ray o + t l leaves the box [lo, hi] grown by ``grow`` (spans.box_span); 0 when it
+    never meets the box at t >= 0."""
+    span = box_span(o, l, lo, hi, grow)
+    return 0.0 if span is None else span[1]
 
 
 def t_escape(p: Plan, o: Vec3, l: Vec3, hit: float, k: float | None) -> float:
@@ -194,7 +181,7 @@ SOFT    return t_out;
 """
 
 GLSL_BOX_EXIT = """
-bool escape_slab(real o, real l, real lo, real hi, inout real enter, inout real leave) {  // escape.box_exit
+bool escape_slab(real o, real l, real lo, real hi, inout real enter, inout real leave) {  // spans.box_span
     if (l == 0.0) return o >= lo && o <= hi;
     real t1 = (lo - o) / l;
     real t2 = (hi - o) / l;
@@ -203,14 +190,24 @@ bool escape_slab(real o, real l, real lo, real hi, inout real enter, inout real 
     return true;
 }
 
-real box_exit(vec3r o, vec3r l, vec3r lo, vec3r hi) {  // escape.box_exit
-    real enter = real(-1e30);
-    real leave = real(1e30);
+void box_span(vec3r o, vec3r l, vec3r lo, vec3r hi, out real enter, out real leave) {  // spans.box_span
+    enter = real(-1e30);
+    leave = real(1e30);
     if (!escape_slab(o.x, l.x, lo.x, hi.x, enter, leave) || !escape_slab(o.y, l.y, lo.y, hi.y, enter, leave)
-        || !escape_slab(o.z, l.z, lo.z, hi.z, enter, leave)) return real(0.0);
-    return enter > leave || leave < 0.0 ? real(0.0) : leave;
+        || !escape_slab(o.z, l.z, lo.z, hi.z, enter, leave) || enter > leave || leave < 0.0) {
+        enter = real(1e30);  // never met: the ray is always before it
+        leave = real(-1e30);
+    }
+}
+
+real box_exit(vec3r o, vec3r l, vec3r lo, vec3r hi) {  // escape.box_exit
+    real enter, leave;
+    box_span(o, l, lo, hi, enter, leave);
+    return max(leave, real(0.0));
 }
 """
+"""The slab tests of escape's box exits and of along.py's spans: written once into a shader
+whose scene has a box either may test (``needs_slabs``)."""
 
 GLSL_PLANE = """    {{
         real a = dot({n}, o) + {offset};
@@ -236,10 +233,9 @@ GLSL_SOFT_SPHERE = """    if (u_soft_k <= 1.0) return real(1e30);
 """
 
 
-def glsl(p: Plan, soft: bool, lit, name: str = "shadow_escape", helper: bool = True) -> str:
+def glsl(p: Plan, soft: bool, lit, name: str = "shadow_escape") -> str:
     """t_escape for the shader, as the function ``name``, with the plan's numbers written in;
-    the hard rule's box exits come after ``GLSL_BOX_EXIT``, written here unless ``helper`` is
-    False (a shader with both escapes writes it with the first)."""
+    the hard rule's box exits call ``GLSL_BOX_EXIT``, which the shader writes once before."""
     planes = "".join(GLSL_PLANE.format(n=lit.vec(n), offset=lit.num(offset))
                      .replace("SOFT_PLANE", GLSL_SOFT_PLANE if soft else "") for n, offset in p.planes)
     boxes = ""
@@ -251,8 +247,6 @@ def glsl(p: Plan, soft: bool, lit, name: str = "shadow_escape", helper: bool = T
             last = f"max({last}, {more})"
         boxes = f"    bounded = min(bounded, {last});\n"
     text = GLSL.replace("PLANES", planes).replace("BOXES", boxes).replace("SOFT", GLSL_SOFT_SPHERE if soft else "")
-    if boxes and helper:
-        text = GLSL_BOX_EXIT + text
     if p.radius == 0.0:  # no bounded object: the planes alone
         start = text.index("    vec3r w = o")
         text = text[:start] + "    return t_out;\n}\n"

@@ -122,7 +122,21 @@ def write_pixels(pixels: np.ndarray, path: str | Path, channels: tuple[str, ...]
                 raise ImageError(f"{path}: could not write it ({out.geterror()}); nothing was written")
         finally:
             out.close()
+        _check_written(oiio, temporary, path)
     return resolve_link(path)
+
+
+def _check_written(oiio, temporary: Path, path: Path) -> None:
+    """Read the file back whole: a writer may report success on a file a full disk cut short
+    (OpenEXR's does, once its last chunk fails at close)."""
+    check = oiio.ImageInput.open(str(temporary))
+    complete = check is not None and check.read_image() is not None
+    problem = oiio.geterror() if check is None else check.geterror()
+    if check is not None:
+        check.close()
+    if not complete:
+        raise ImageError(f"{path}: could not write it (the file came out incomplete: {problem or 'unreadable'}; "
+                         "is the disk full?); nothing was written")
 
 
 def read_image(path: str | Path) -> tuple[np.ndarray, tuple[str, ...]]:

@@ -197,6 +197,22 @@ class Node:
         ``vec2r f(vec3r)`` functions, ``material`` is this leaf's index as a GLSL literal."""
         return f"    return vec2r({self.glsl(p, lit)}, {material});\n"
 
+    # --- the step along the ray (along.py): a convex primitive that a ray meets in closed form
+    ALONG: ClassVar[str] = ""
+    """The GLSL helper of ``along_span`` (its ``glsl_along``); empty where the type has neither."""
+
+    def along_span(self) -> Callable[[Vec3, Vec3, float], tuple[float, float | None, float] | None]:
+        """(o, d, grow) -> in the node's own frame, exactly: (enter, meet, leave), where the ray
+        o + t d is within ``grow`` of the solid (enter <= t <= leave) and where it meets it (None
+        where it does not at t >= 0); None where it never comes within grow.  Only where
+        ``ALONG`` is set."""
+        raise NotImplementedError(f"a {self.type_name} has no along span")
+
+    def glsl_along(self, o: str, d: str, grow: str, lit) -> str:
+        """The call of ``ALONG`` that sets the GLSL variables enter, meet (-1: none) and leave
+        (enter > leave: never within grow), with the ray ``o``, ``d`` in the node's frame."""
+        raise NotImplementedError(f"a {self.type_name} has no along span")
+
     # --- the other mirrors ------------------------------------------------------------
     def spans(self, o: Vec3, d: Vec3, children: list, obj: int) -> list:
         """The intervals of t where o + t d is inside (see spans.py), from the children's."""

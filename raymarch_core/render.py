@@ -108,8 +108,8 @@ class Parts:
     """None: reflect.follow_mirrors with ``reflect`` above; else f(origin, d, t, march, surface,
     max_bounces, background) with march(o, d, path) -> (t, hit)."""
     plane_steps: bool = True
-    """Step along the top-level half-spaces (along.py) where the lesson's march and shadows
-    run; False: the lesson's loops themselves (``lesson --check`` draws with them)."""
+    """Step along the top-level half-spaces and boxes (along.py) where the lesson's march and
+    shadows run; False: the lesson's loops themselves (``lesson --check`` draws with them)."""
     compile: Callable[[Node | None], SDF] = compile_distance
     """How the pieces of along.py's split are compiled (checks/cost.py counts them)."""
     shadow_along: Callable = along.shadow_along
@@ -118,19 +118,20 @@ class Parts:
 REFERENCE = Parts()
 
 
-def along_stepper(scene: Scene, parts: Parts) -> Callable[[Vec3], along.Stepper] | None:
-    """direction -> the scene's along.stepper, where render steps along its half-spaces: with
-    the lesson's plain march and shadows, and not for the "steps" shading."""
+def along_pieces(scene: Scene, parts: Parts) -> along.Pieces | None:
+    """The scene's along.py split, compiled, where render steps along it: with the lesson's
+    plain march and shadows, and not for the "steps" shading."""
     if not parts.plane_steps or (parts.sdf is not None and parts.compile is compile_distance):
         return None  # a learner's loops, or an SDF given whole
     if not along.applies(scene.render):
         return None
     pieces = along.split(scene)
-    if pieces is None:
-        return None
-    rest = parts.compile(pieces.rest)
-    planes = [(parts.compile(node), n) for node, n in pieces.planes]
-    return lambda d: along.stepper(rest, planes, d)
+    return None if pieces is None else pieces.compiled(parts.compile)
+
+
+def marches_along(scene: Scene, parts: Parts) -> along.Pieces | None:
+    """along_pieces where primary and bounce rays take them (with the lesson's own march)."""
+    return along_pieces(scene, parts) if parts.march is march else None
 
 
 def ray_marcher(scene: Scene, sdf: SDF, parts: Parts = REFERENCE) -> Callable[[Vec3, Vec3, float], tuple]:
@@ -138,10 +139,10 @@ def ray_marcher(scene: Scene, sdf: SDF, parts: Parts = REFERENCE) -> Callable[[V
     lesson's march (as far as ``reach``), or march_relaxed for over-relaxation or a relative
     epsilon (a miss once a checked sample's sphere reaches ``reach``)."""
     r = scene.render
-    steps_along = along_stepper(scene, parts) if parts.march is march else None
-    if steps_along is not None:
+    pieces = marches_along(scene, parts)
+    if pieces is not None:
         return lambda o, d, before, reach=r.max_distance: along.march_along(
-            steps_along(d), o, d, r.max_steps, r.epsilon, reach)
+            pieces, o, d, r.max_steps, r.epsilon, reach)
     if parts.march is not march or (r.relaxation == 1.0 and not r.relative_epsilon and not r.enhanced_step):
         step = parts.march
         return lambda o, d, before, reach=r.max_distance: step(sdf, o, d, r.max_steps, r.epsilon, reach)
@@ -152,10 +153,16 @@ def ray_marcher(scene: Scene, sdf: SDF, parts: Parts = REFERENCE) -> Callable[[V
         sdf, o, d, r.max_steps, r.epsilon, r.max_distance, r.relative_epsilon, before, r.relaxation, reach)
 
 
-def primary_escape(scene: Scene) -> escape.Plan | None:
-    """Where primary rays may stop (escape.for_rays); never with the "steps" shading, whose
+def ray_escape(scene: Scene, parts: Parts = REFERENCE) -> escape.Plan | None:
+    """Where primary and bounce rays may stop (escape.for_rays), unless they march along the
+    scene's boxes and planes, which ends them there already (along.py)."""
+    return None if marches_along(scene, parts) is not None else escape.for_rays(scene)
+
+
+def primary_escape(scene: Scene, parts: Parts = REFERENCE) -> escape.Plan | None:
+    """Where primary rays may stop (ray_escape); never with the "steps" shading, whose
     picture shows every step."""
-    return None if scene.render.shading == "steps" else escape.for_rays(scene)
+    return None if scene.render.shading == "steps" else ray_escape(scene, parts)
 
 
 def make_shader(scene: Scene, parts: Parts = REFERENCE) -> Shader:
@@ -165,7 +172,7 @@ def make_shader(scene: Scene, parts: Parts = REFERENCE) -> Shader:
     colour_of_hit = _hit_colour(scene, sdf, parts)
     bg = r.background
     march_ray = ray_marcher(scene, sdf, parts)
-    way_out = primary_escape(scene)
+    way_out = primary_escape(scene, parts)
 
     def shader(origin: Vec3, d: Vec3) -> tuple[float, float, float, float, float, float]:
         if way_out is None:
@@ -241,7 +248,7 @@ def _lit_colour(scene: Scene, sdf: SDF, parts: Parts) -> HitColour:
         return lambda o, d, t, steps: surface(_point(o, d, t), d, t)[0]
 
     march_on = ray_marcher(scene, sdf, parts)
-    way_out = escape.for_rays(scene)
+    way_out = ray_escape(scene, parts)
 
     def march_hit(o: Vec3, d: Vec3, path: float) -> tuple[float, bool]:
         if way_out is None:
@@ -263,12 +270,12 @@ def _shadow(scene: Scene, sdf: SDF, parts: Parts) -> Callable:
     if not scene.lights or r.shadows == "none":
         return no_shadow
     k = r.soft_shadow_k if r.shadows == "soft" else None
-    steps_along = along_stepper(scene, parts)
-    if steps_along is not None:
+    pieces = along_pieces(scene, parts)
+    if pieces is not None:
         shadow_along = parts.shadow_along
 
         def shadow(p, n, l, t_max, delta):
-            return shadow_along(steps_along(l), p, n, l, t_max, delta, r.max_steps, k)
+            return shadow_along(pieces, p, n, l, t_max, delta, r.max_steps, k)
     elif r.relaxation != 1.0 and parts.relaxed_shadow is not None:
         relaxed, omega = parts.relaxed_shadow, r.relaxation
 
@@ -285,7 +292,7 @@ def _shadow(scene: Scene, sdf: SDF, parts: Parts) -> Callable:
         def shadow(p, n, l, t_max, delta):
             return soft(sdf, p, n, l, t_max, delta, r.max_steps, k)
 
-    way_out = escape.plan(scene)
+    way_out = shadow_escape(scene, parts)
     if way_out is None:
         return shadow
 
@@ -294,6 +301,14 @@ def _shadow(scene: Scene, sdf: SDF, parts: Parts) -> Callable:
         return shadow(p, n, l, min(t_max, escape.t_escape(way_out, o, l, 0.25 * delta, k)), delta)
 
     return escaping
+
+
+def shadow_escape(scene: Scene, parts: Parts = REFERENCE) -> escape.Plan | None:
+    """Where shadow rays may stop (escape.plan), unless hard ones step along the scene's
+    boxes and planes, which ends them there already (along.py)."""
+    if scene.render.shadows == "hard" and along_pieces(scene, parts) is not None:
+        return None
+    return escape.plan(scene)
 
 
 # --- the image loop, in parallel tiles -------------------------------------------
@@ -346,7 +361,7 @@ def _start_worker(scene: Scene, parts: Parts = REFERENCE) -> None:
 def _clear_rows(scene: Scene, view: View, parts: Parts) -> list[bytearray] | None:
     """Where every ray of a pixel stops at its first sample (escape.clear_pixels), with the
     reference's march and camera: such pixels all look alike, and _render_rows copies one."""
-    way_out = primary_escape(scene)
+    way_out = None if scene.render.shading == "steps" else escape.for_rays(scene)
     if parts is not REFERENCE or way_out is None:
         return None
     return escape.clear_pixels(way_out, view, scene.render.epsilon)

@@ -57,6 +57,51 @@ real sd_sphere(vec3r p, vec3r c, real r) {
 
         return sphere_spans(self, o, d, obj)
 
+    def along_span(self):
+        """The balls of radius r + grow and r: the roots of |o + t d - c|^2 = R^2 (spans.ball_span)."""
+        from .spans import quadratic_roots
+
+        cx, cy, cz = self.center
+        r = self.radius
+
+        def sphere_along(o, d, grow):
+            wx, wy, wz = o[0] - cx, o[1] - cy, o[2] - cz
+            a = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+            b = d[0] * wx + d[1] * wy + d[2] * wz
+            w2 = wx * wx + wy * wy + wz * wz
+            near = quadratic_roots(a, b, w2 - (r + grow) * (r + grow))
+            if near is None or near[1] < 0.0:
+                return None
+            solid = quadratic_roots(a, b, w2 - r * r)
+            return near[0], (solid[0] if solid is not None and solid[0] >= 0.0 else None), near[1]
+
+        return sphere_along
+
+    ALONG: ClassVar[str] = """
+vec2r ball_span(vec3r o, vec3r d, vec3r c, real r) {  // spans.ball_span; (1e30, -1e30): missed
+    vec3r oc = o - c;
+    real a = dot(d, d);
+    real b = dot(d, oc);
+    real cc = dot(oc, oc) - r * r;
+    real disc = b * b - a * cc;
+    if (disc <= 0.0) return vec2r(1e30, -1e30);
+    real q = -(b + (b < 0.0 ? -sqrt(disc) : sqrt(disc)));
+    if (q == 0.0) return vec2r(0.0);
+    return vec2r(min(q / a, cc / q), max(q / a, cc / q));
+}
+
+void sphere_along(vec3r o, vec3r d, vec3r c, real r, real grow, out real enter, out real meet, out real leave) {
+    vec2r near = ball_span(o, d, c, r + grow);  // Sphere.along_span
+    vec2r solid = ball_span(o, d, c, r);
+    enter = near.x;
+    leave = near.y;
+    meet = solid.x <= solid.y && solid.x >= 0.0 ? solid.x : real(-1.0);
+}
+"""
+
+    def glsl_along(self, o, d, grow, lit):
+        return f"sphere_along({o}, {d}, {lit.vec(self.center)}, {lit.num(self.radius)}, {grow}, enter, meet, leave);"
+
     def bounds(self, children=()):
         r = self.radius
         return (tuple(c - r for c in self.center), tuple(c + r for c in self.center))
@@ -123,6 +168,34 @@ real sd_box(vec3r p, vec3r c, vec3r b) {
         from .spans import box_spans
 
         return box_spans(self, o, d, obj)
+
+    def along_span(self):
+        """The box grown by grow and the box itself: slabs (spans.box_span)."""
+        from .spans import box_span
+
+        lo, hi = self.bounds()
+
+        def box_along(o, d, grow):
+            near = box_span(o, d, lo, hi, grow)
+            if near is None:
+                return None
+            solid = box_span(o, d, lo, hi, 0.0)
+            return near[0], (solid[0] if solid is not None and solid[0] >= 0.0 else None), near[1]
+
+        return box_along
+
+    ALONG: ClassVar[str] = """
+void box_along(vec3r o, vec3r d, vec3r lo, vec3r hi, real grow, out real enter, out real meet, out real leave) {
+    real solid_in, solid_out;  // Box.along_span
+    box_span(o, d, lo - vec3r(grow), hi + vec3r(grow), enter, leave);
+    box_span(o, d, lo, hi, solid_in, solid_out);
+    meet = solid_in <= solid_out && solid_in >= 0.0 ? solid_in : real(-1.0);
+}
+"""
+
+    def glsl_along(self, o, d, grow, lit):
+        lo, hi = self.bounds()
+        return f"box_along({o}, {d}, {lit.vec(lo)}, {lit.vec(hi)}, {grow}, enter, meet, leave);"
 
     def bounds(self, children=()):
         return (tuple(c - b for c, b in zip(self.center, self.half_size, strict=True)),

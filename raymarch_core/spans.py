@@ -98,15 +98,51 @@ def real_roots(c: Sequence[float], lo: float, hi: float) -> list[float]:
 
 # --- primitives, in their own frame ------------------------------------------------
 
-def sphere_spans(node: Node, o: Vec3, d: Vec3, obj: int) -> Spans:
-    c, r = node.center, node.radius
+def ball_span(o: Vec3, d: Vec3, c: Vec3, r: float) -> tuple[float, float] | None:
+    """(t0, t1): where the ray o + t d is inside the ball |p - c| < r; None where it misses it."""
     oc = (o[0] - c[0], o[1] - c[1], o[2] - c[2])
-    a, b, cc = dot(d, d), dot(d, oc), dot(oc, oc) - r * r
+    return quadratic_roots(dot(d, d), dot(d, oc), dot(oc, oc) - r * r)
+
+
+def quadratic_roots(a: float, b: float, cc: float) -> tuple[float, float] | None:
+    """The roots t0 <= t1 of a t^2 + 2 b t + cc, in the stable form; None without two."""
     disc = b * b - a * cc
     if disc <= 0.0:
-        return []
+        return None
     q = -(b + math.copysign(math.sqrt(disc), b))
-    t0, t1 = sorted((q / a, cc / q)) if q != 0.0 else (0.0, 0.0)
+    if q == 0.0:
+        return (0.0, 0.0)
+    t0, t1 = q / a, cc / q
+    return (t0, t1) if t0 <= t1 else (t1, t0)
+
+
+def box_span(o: Vec3, l: Vec3, lo: Vec3, hi: Vec3, grow: float) -> tuple[float, float] | None:
+    """(enter, leave): where the ray o + t l enters and leaves the box [lo, hi] grown by
+    ``grow`` on every side (slabs: the latest entry and the earliest exit over the three
+    axes); None when it never meets the box at t >= 0."""
+    enter, leave = -1e30, 1e30
+    for oa, la, low, high in zip(o, l, lo, hi, strict=True):
+        low, high = low - grow, high + grow
+        if la == 0.0:
+            if oa < low or oa > high:
+                return None
+            continue
+        t1, t2 = (low - oa) / la, (high - oa) / la
+        if t1 > t2:
+            t1, t2 = t2, t1
+        if t1 > enter:
+            enter = t1
+        if t2 < leave:
+            leave = t2
+    return None if enter > leave or leave < 0.0 else (enter, leave)
+
+
+def sphere_spans(node: Node, o: Vec3, d: Vec3, obj: int) -> Spans:
+    c, r = node.center, node.radius
+    roots = ball_span(o, d, c, r)
+    if roots is None:
+        return []
+    t0, t1 = roots
 
     def normal(t: float) -> Vec3:
         return tuple((o[k] + t * d[k] - c[k]) / r for k in range(3))

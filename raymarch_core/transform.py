@@ -141,6 +141,45 @@ def local_ray(node: Node, o: Vec3, d: Vec3) -> tuple[Vec3, Vec3]:
     return turn((o[0] - tx, o[1] - ty, o[2] - tz)), turn(d)
 
 
+def placed_along_span(node: Node) -> Callable:
+    """Node.along_span of a world ray: the ray moved into the node's frame as local_ray moves
+    it (t is unchanged), and ``grow`` with it."""
+    along = node.along_span()
+    if not node.has_transform:
+        return along
+    tx, ty, tz = node.translate
+    (a, b, c), (d, e, f), (g, h, i) = rotation_matrix(*node.rotate)
+    inv = 1.0 / node.scale
+
+    def moved(o: Vec3, v: Vec3, grow: float):
+        x, y, z = o[0] - tx, o[1] - ty, o[2] - tz
+        return along(((a * x + d * y + g * z) * inv, (b * x + e * y + h * z) * inv, (c * x + f * y + i * z) * inv),
+                     ((a * v[0] + d * v[1] + g * v[2]) * inv, (b * v[0] + e * v[1] + h * v[2]) * inv,
+                      (c * v[0] + f * v[1] + i * v[2]) * inv), grow * inv)
+
+    return moved
+
+
+def glsl_local_ray(node: Node, o: str, d: str, lit) -> tuple[str, str, str, str]:
+    """(statements making the ray in the node's frame, its origin's and direction's names, the
+    factor on a length: 1 / s), as local_ray."""
+    if not node.has_transform:
+        return "", o, d, ""
+    t = lit.vec(node.translate)
+    if node.scale == 1.0 and node.rotate == (0.0, 0.0, 0.0):
+        return f"        vec3r local_o = {o} - {t};\n", "local_o", d, ""
+    (a, b, c), (e, f, g), (h, i, j) = rotation_matrix(*node.rotate)
+    n, inv = lit.num, lit.num(1.0 / node.scale)
+
+    def turned(v: str) -> str:
+        return (f"vec3r(({n(a)} * {v}.x + {n(e)} * {v}.y + {n(h)} * {v}.z) * {inv}, "
+                f"({n(b)} * {v}.x + {n(f)} * {v}.y + {n(i)} * {v}.z) * {inv}, "
+                f"({n(c)} * {v}.x + {n(g)} * {v}.y + {n(j)} * {v}.z) * {inv})")
+
+    return (f"        vec3r moved_o = {o} - {t};\n        vec3r local_o = {turned('moved_o')};\n"
+            f"        vec3r local_d = {turned(d)};\n", "local_o", "local_d", inv)
+
+
 def world_normal(node: Node, n: Vec3 | None) -> Vec3 | None:
     """A local normal turned back into the world: R n (a uniform scale keeps directions)."""
     if n is None:

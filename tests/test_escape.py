@@ -167,12 +167,17 @@ def test_escaping_leaves_the_picture_unchanged_in_both_engines(path, march, monk
 
 
 def test_missing_rays_take_fewer_steps():
+    """With the lesson's march (the step along boxes, along.py, ends a ray past its last box
+    without an escape, in as few steps)."""
+    from raymarch_core.course.lessons import LESSONS_OWN
+
     scene = load_scene(next(p for p in lesson_scenes() if p.stem == "sphere_mask")).with_render(width=32, height=24)
-    escaped = render(scene, workers=1)
+    escaped = render(scene, parts=LESSONS_OWN)
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(escape, "plan", lambda scene: None)
-        marched = render(scene, workers=1)
+        marched = render(scene, parts=LESSONS_OWN)
     assert sum(escaped.channel("steps")) < 0.8 * sum(marched.channel("steps"))
+    assert sum(render(scene, workers=1).channel("steps")) < 0.8 * sum(marched.channel("steps"))
 
 
 def test_the_shader_escapes_only_where_it_can():
@@ -181,12 +186,16 @@ def test_the_shader_escapes_only_where_it_can():
     soft = load_scene(next(p for p in lesson_scenes() if p.stem == "soft_shadows"))
     assert "shadow_escape(origin, l, 0.25 * delta)" in generate(soft)
     assert "u_soft_k <= 1.0" in generate(soft)
-    assert "u_soft_k" not in generate(soft.with_render(shadows="hard")).split("real shadow_escape")[1]
+    relaxed = soft.with_render(relaxation=1.5)
+    assert "u_soft_k" not in generate(relaxed.with_render(shadows="hard")).split("real shadow_escape")[1]
     assert "shadow_escape" not in generate(soft.with_render(shadows="none"))
-    for escaping in (soft, soft.with_render(relaxation=1.5), soft.with_render(enhanced_step=True)):
+    for escaping in (relaxed, soft.with_render(enhanced_step=True)):
         assert "#define PRIMARY_REACH min(u_max_distance, ray_escape(" in generate(escaping)
     assert "#define PRIMARY_REACH u_max_distance" in generate(soft.with_render(shading="steps"))
     assert "ray_escape" not in generate(soft.with_render(relative_epsilon=True))
+    # stepped along its boxes and floor (along.py), a ray ends past them without an escape:
+    assert "ray_escape" not in generate(soft) and "#define PRIMARY_REACH u_max_distance" in generate(soft)
+    assert "shadow_escape" not in generate(soft.with_render(shadows="hard"))
 
 
 # --- clear pixels: every ray through them stops at its first sample ---------------------

@@ -25,7 +25,9 @@ pytest.importorskip("moderngl")
 
 
 def test_study_writes_csv_plot_and_table(tmp_path, capsys):
-    code = main(["study", str(SCENES / "lesson3" / "shadows.toml"), "-o", str(tmp_path), "--size", "24x18",
+    """On a torus, which the march converges on (a sphere or a box, along.py steps onto exactly,
+    whatever epsilon is)."""
+    code = main(["study", str(SCENES / "lesson2" / "implicit_torus.toml"), "-o", str(tmp_path), "--size", "24x18",
                  "--knob", "epsilon=1e-2,1e-4", "--knob", "relaxation=1.0,1.5", "--knob", "resolution=16x12,24x18",
                  "--repeats", "1"])
     assert code == 0, capsys.readouterr().err
@@ -173,7 +175,8 @@ def test_gl_enhanced_step_mirrors_the_reference(tmp_path):
 
 
 def test_study_takes_the_enhanced_step_as_a_knob(tmp_path):
-    assert main(["study", str(SCENES / "lesson1" / "sphere_mask.toml"), "-o", str(tmp_path), "--size", "16x12",
+    """On a torus (no exact step along the ray, along.py: the march converges on it)."""
+    assert main(["study", str(SCENES / "lesson2" / "implicit_torus.toml"), "-o", str(tmp_path), "--size", "16x12",
                  "--knob", "enhanced_step=false,true", "--engine", "reference", "--repeats", "1"]) == 0
     rows = list(csv.DictReader((tmp_path / "study.csv").open()))
     assert [r["value"] for r in rows] == ["False", "True"]

@@ -85,12 +85,17 @@ def reference_costs(scene: Scene, relaxed_shadows: bool = True) -> np.ndarray:
 
         return set_then_call
 
+    pieces = along.split(scene) if along.applies(scene.render) else None
+    slab_tests = 0 if pieces is None else len(pieces.boxes)  # along.spans: one per boxed object and ray
+    ray_escape = escape.for_rays(scene) is not None and pieces is None  # render.ray_escape
+    shadow_escape = escape.plan(scene) is not None and (pieces is None or scene.render.shadows == "soft")
+
     def escaped(march):
-        if escape.for_rays(scene) is None:
+        if not ray_escape and not slab_tests:
             return march
 
         def escaped_then_marched(*args):  # render._lit_colour computed where the ray may stop
-            counter.counts[3] += 1
+            counter.counts[3] += ray_escape + slab_tests
             return march(*args)
 
         return escaped_then_marched
@@ -98,25 +103,25 @@ def reference_costs(scene: Scene, relaxed_shadows: bool = True) -> np.ndarray:
     def bounces(o, d, t, march, surface, max_bounces, background):
         return reflect.follow_mirrors(o, d, t, phase(3, escaped(march)), surface, max_bounces, background)
 
-    def shadow_ray(f):
-        if escape.plan(scene) is None:
+    def shadow_ray(f, spans: int = 0):
+        if not shadow_escape and not spans:
             return phase(2, f)
 
         def escaped_then_marched(*args):  # render._shadow computed where the ray may stop
-            counter.counts[2] += 1
+            counter.counts[2] += shadow_escape + spans
             return phase(2, f)(*args)
 
         return escaped_then_marched
 
     parts = Parts(sdf=counted_distance(scene_root(scene), counter),
                   compile=lambda node: counted_distance(node, counter),
-                  shadow_along=shadow_ray(along.shadow_along),
+                  shadow_along=shadow_ray(along.shadow_along, slab_tests if scene.render.shadows == "hard" else 0),
                   estimate_normal=phase(1, light.estimate_normal), hard_shadow=shadow_ray(light.hard_shadow),
                   soft_shadow=shadow_ray(light.soft_shadow),
                   relaxed_shadow=shadow_ray(light.relaxed_shadow) if relaxed_shadows else None,
                   follow_mirrors=bounces)
     shader, view = make_shader(scene, parts), view_of(scene)
-    primary_escape = int(escape.for_rays(scene) is not None and scene.render.shading != "steps")
+    primary_escape = int(ray_escape and scene.render.shading != "steps") + slab_tests
     r = scene.render
     out = np.zeros((r.height, r.width, 4), dtype=np.int64)
     for j in range(r.height):
@@ -149,6 +154,9 @@ class CountingGenerator(Generator):
         first = escape.GLSL.strip("\n").split("\n")[0] + "\n"
         for name, k in (("shadow_escape", "2"), ("ray_escape", "g_phase")):
             text = text.replace(first.replace("NAME", name), first.replace("NAME", name) + f"    g_cost[{k}] += 1.0;\n")
+        if self.split is not None and self.split.boxes:  # along.spans: one slab test per boxed object
+            first = "void along_spans(vec3r o, vec3r d, real hit) {  // along.spans\n"
+            text = text.replace(first, first + f"    g_cost[g_phase] += {len(self.split.boxes)}.0;\n")
         head = "vec4 g_cost = vec4(0.0);\nint g_phase = 0;\n"
         text = text.replace("layout(location = 1) out vec4 out_aux;", "layout(location = 1) out vec4 out_aux;\n"
                             + COST_OUTPUT + head, 1)

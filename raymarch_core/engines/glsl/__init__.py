@@ -134,15 +134,17 @@ class Generator:
 
     @property
     def steps_along(self) -> bool:
-        """Whether the march and shadows step along the top-level half-spaces (along.py)."""
+        """Whether the march and shadows step along the top-level half-spaces and boxes (along.py)."""
         return along.applies(self.scene.render) and self.split is not None
 
-    def along_or(self, template: str, ray: str) -> str:
-        """The plain loop ``template``, or its along.py form where the scene takes it."""
-        return self.when_along(along.glsl_loop(template, ray), template)
+    def along_or(self, template: str, ray: str, spans: str = "spans") -> str:
+        """The plain loop ``template``, or its along.py form where the scene takes it, with the
+        boxed objects' ``spans`` ("spans", or "everywhere" for a soft shadow)."""
+        boxed = self.split is not None and bool(self.split.boxes)
+        return self.when_along(along.glsl_loop(template, ray, spans if boxed else None), template)
 
     def when_along(self, text: str, otherwise: str = "") -> str:
-        """``text`` where the scene steps along its half-spaces, else ``otherwise``."""
+        """``text`` where the scene steps along its half-spaces and boxes, else ``otherwise``."""
         return text if self.steps_along else otherwise
 
     def along_parts(self) -> str:
@@ -150,7 +152,16 @@ class Generator:
         if not self.steps_along:
             return ""
         rest = None if self.split.rest is None else self.tree.node_function(self.split.rest)
-        return along.glsl(rest, [(self.tree.node_function(node), n) for node, n in self.split.planes], self.lit)
+        return "".join(along.helpers(self.split)) + along.glsl(
+            rest, [(self.tree.node_function(node), node, box) for node, box in self.split.boxes],
+            [(self.tree.node_function(node), n) for node, n in self.split.planes], self.lit)
+
+    @property
+    def needs_slabs(self) -> bool:
+        """Whether the shader writes escape.GLSL_BOX_EXIT: where along.py's spans or escape.py's
+        box exits may test a box (a question of the scene, so every setting of a page agrees)."""
+        way_out = escape.plan(self.scene)
+        return bool(self.split is not None and self.split.boxes) or bool(way_out is not None and way_out.boxes)
 
     def shadow_parts(self) -> list[str]:
         if not self.has_shadows:
@@ -159,21 +170,25 @@ class Generator:
         if self.scene.render.relaxation != 1.0:
             parts = [RELAXED_HARD_SHADOW if hard else RELAXED_SOFT_SHADOW]
         else:
-            parts = [self.along_or(HARD_SHADOW if hard else SOFT_SHADOW, "l")]
+            parts = [self.along_or(HARD_SHADOW, "l") if hard else self.along_or(SOFT_SHADOW, "l", "everywhere")]
         way_out = escape.plan(self.scene)
         if way_out is not None:
-            parts.append(self.shadow_escape(way_out, self.scene.render.shadows == "soft"))
-        return parts
+            text = self.shadow_escape(way_out, not hard)
+            parts.append(text if not hard else self.when_along("", text))
+        return [*parts, self.shadow_reach(not hard)]
 
     def shadow_escape(self, way_out: escape.Plan, soft: bool) -> str:
-        """escape.glsl for shadow rays; its box exits' helper is ray_escape's where there is one."""
-        return escape.glsl(way_out, soft, self.lit, helper=escape.for_rays(self.scene) is None)
+        """escape.glsl for shadow rays."""
+        return escape.glsl(way_out, soft, self.lit)
 
-    def shadow_reach(self) -> str:
-        """How far a shadow ray marches: to the light, or where it has left the scene (escape.py)."""
+    def shadow_reach(self, soft: bool) -> str:
+        """The #define of how far a shadow ray marches: to the light, or where it has left the
+        scene (escape.py); a hard one that steps along the boxes and planes ends there already."""
+        far = "#define SHADOW_REACH min(t_max, shadow_escape(origin, l, 0.25 * delta))\n"
+        near = "#define SHADOW_REACH t_max\n"
         if escape.plan(self.scene) is None:
-            return "t_max"
-        return "min(t_max, shadow_escape(origin, l, 0.25 * delta))"
+            return near
+        return far if soft else self.when_along(near, far)
 
     def hit_and_miss(self, lit_colour: str) -> tuple[str, str]:
         """The colour expressions of a hit and of a miss (render._hit_colour)."""
@@ -185,6 +200,8 @@ class Generator:
     def source(self) -> str:
         parts = [self.header(), UNIFORMS, OUTPUTS, *self.settings(), COMMON]
         parts += self.tree.helpers()
+        if self.needs_slabs:
+            parts.append(escape.GLSL_BOX_EXIT)
         sdf = self.tree.scene_sdf(self.root)
         distance_functions = len(self.tree.functions)
         steps_along = self.along_parts()
@@ -214,7 +231,8 @@ class Generator:
     def main(self, lit_colour: str) -> str:
         hit, miss = self.hit_and_miss(lit_colour)
         escapes = escape.for_rays(self.scene) is not None and self.scene.render.shading != "steps"
-        return reach("PRIMARY_REACH", escapes) + MAIN.replace("MISS_COLOUR", miss).replace("HIT_COLOUR", hit)
+        primary = self.when_along(reach("PRIMARY_REACH", False), reach("PRIMARY_REACH", escapes))
+        return primary + MAIN.replace("MISS_COLOUR", miss).replace("HIT_COLOUR", hit)
 
     # --- materials and lights as constants -----------------------------------------
     def material_constants(self) -> str:
@@ -244,7 +262,7 @@ class Generator:
         return (f"    {{  // light {k}: {light.type}\n{find_l}"
                 "        real n_dot_l = dot(n, l);\n"
                 "        if (n_dot_l > 0.0) {\n"
-                + self.shadowed(f"            real s = shadow(origin, l, {self.shadow_reach()}, delta);\n",
+                + self.shadowed("            real s = shadow(origin, l, SHADOW_REACH, delta);\n",
                                 "            real s = 1.0;\n")
                 + "            real spec = MAT_SPECULAR[m] > 0.0 ? "
                 "MAT_SPECULAR[m] * blinn_phong(n, l, v, MAT_SHININESS[m]) : 0.0;\n"
@@ -292,8 +310,10 @@ class Generator:
         return "lit_surface(p, d, hit.t)"
 
     def mirrors(self) -> str:
-        """The mirror loop, its bounce rays marched as far as BOUNCE_REACH (escape.for_rays)."""
-        return reach("BOUNCE_REACH", escape.for_rays(self.scene) is not None) + MIRRORS
+        """The mirror loop, its bounce rays marched as far as BOUNCE_REACH (escape.for_rays, where
+        they do not step along the boxes and planes)."""
+        escapes = escape.for_rays(self.scene) is not None
+        return self.when_along(reach("BOUNCE_REACH", False), reach("BOUNCE_REACH", escapes)) + MIRRORS
 
     def camera(self) -> str:
         """The pixel rule; with anti-aliasing, the sub-pixel offset u_jitter (camera.sub_pixels)
@@ -307,7 +327,9 @@ class Generator:
     def march_parts(self) -> list[str]:
         """The march, and where a primary or bounce ray may stop (escape.for_rays)."""
         way_out = escape.for_rays(self.scene)
-        return [self.march()] + ([] if way_out is None else [escape.glsl(way_out, False, self.lit, "ray_escape")])
+        if way_out is None:
+            return [self.march()]
+        return [self.march(), self.when_along("", escape.glsl(way_out, False, self.lit, "ray_escape"))]
 
     def shadowed(self, text: str, otherwise: str = "") -> str:
         """``text`` where shadow rays are marched, else ``otherwise``."""

@@ -168,11 +168,14 @@ class LiveGenerator(Generator):
         parts = [guard("defined(SHADOWS_HARD)", guard("defined(RELAXED)", RELAXED_HARD_SHADOW,
                                                       self.along_or(HARD_SHADOW, "l"))),
                  guard("defined(SHADOWS_SOFT)", guard("defined(RELAXED)", RELAXED_SOFT_SHADOW,
-                                                      self.along_or(SOFT_SHADOW, "l")))]
+                                                      self.along_or(SOFT_SHADOW, "l", "everywhere")))]
         way_out = escape.plan(self.scene)
         if way_out is not None:
             parts.append(f"#if defined(SHADOWS_SOFT)\n{self.shadow_escape(way_out, True)}"
-                         f"#elif defined(SHADOWS_HARD)\n{self.shadow_escape(way_out, False)}#endif\n")
+                         f"#elif defined(SHADOWS_HARD)\n{self.when_along('', self.shadow_escape(way_out, False))}"
+                         "#endif\n")
+        parts.append(f"#if defined(SHADOWS_SOFT)\n{self.shadow_reach(True)}"
+                     f"#elif defined(SHADOWS_HARD)\n{self.shadow_reach(False)}#endif\n")
         return parts
 
 
@@ -204,7 +207,8 @@ class LiveGenerator(Generator):
         steps = "        vec3r miss = " + HIT_COLOURS["steps"] + ";\n"
         background = "        vec3r miss = u_background;\n"
         escapes = escape.for_rays(self.scene) is not None
-        primary = guard("defined(SHADING_STEPS)", reach("PRIMARY_REACH", False), reach("PRIMARY_REACH", escapes))
+        primary = guard("defined(SHADING_STEPS)", reach("PRIMARY_REACH", False),
+                        self.when_along(reach("PRIMARY_REACH", False), reach("PRIMARY_REACH", escapes)))
         text = primary + MAIN.replace("    vec3r colour = HIT_COLOUR;\n", "".join(hits) + "#endif\n")
         return text.replace("        vec3r miss = MISS_COLOUR;\n", guard("defined(SHADING_STEPS)", steps, background))
 
