@@ -7,6 +7,7 @@ import random
 from math import inf, isfinite
 
 import pytest
+from registry import registry_nodes
 
 from raymarch_core import along
 from raymarch_core.checks.analytic import ground_truth
@@ -17,7 +18,6 @@ from raymarch_core.march import HIT, MISS, march
 from raymarch_core.paths import SCENES
 from raymarch_core.render import REFERENCE, Parts, along_pieces, render, view_of
 from raymarch_core.scene import load_scene, loads_scene
-from registry import registry_nodes
 
 FLOOR_AND_BALLS = """format = 1
 [camera]
