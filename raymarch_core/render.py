@@ -400,9 +400,13 @@ def antialiased(shader: Shader, view: View, i: int, j: int, offsets: list) -> tu
 
 
 def tiles(height: int, workers: int) -> list[tuple[int, int]]:
-    """Bands of rows, small enough to balance the load and update the progress bar."""
+    """Bands of rows, small enough to balance the load and update the progress bar: up to 16
+    rows, and the last quarter of the image in bands of 2, so that no worker waits long on
+    another's last band (a band of a scene's busy middle can cost many times another's)."""
     band = max(1, min(16, height // (8 * workers) or 1))
-    return [(j, min(j + band, height)) for j in range(0, height, band)]
+    tail = height - height // 4 if workers > 1 else height
+    bands = [(j, min(j + band, tail)) for j in range(0, tail, band)]
+    return bands + [(j, min(j + 2, height)) for j in range(tail, height, 2)]
 
 
 def render(scene: Scene, workers: int | None = None, progress: Callable[[int, int], None] | None = None,
