@@ -19,9 +19,10 @@ though it never meets it.  Along the ray, both distances are known exactly:
 * a convex primitive that a ray meets in closed form (``Node.along_span``: a sphere, a box)
   needs no box: the ray is within 2 hit of it on an exact interval, and meets it at an
   exact ``meet``.  A ray that meets it steps straight there and lands on its surface (and
-  is evaluated from meet - hit on); one that only passes within 2 hit is stepped as in a
-  box; one that never does, a shadow ray leaving the sphere it starts on among them,
-  never evaluates it.
+  is evaluated from meet - hit on): where the lesson's march stops at its first sample
+  within hit of the surface, a ray that enters at a grazing angle now goes on to where it
+  truly meets it.  One that only passes within 2 hit is stepped as in a box; one that
+  never does, a shadow ray leaving the sphere it starts on among them, never evaluates it.
 
 So in a sharp union of the others (distance f_rest), boxed objects B and half-spaces H,
 at a sample t
@@ -30,7 +31,8 @@ at a sample t
     s = min( f_rest,  min over B ahead (t < enter) of enter + 1.5 hit - t (or meet - t),
              min over B with t in [enter, leave] of f_B,  min over H with b < 0 of a / -b )
 
-and f < hit is the true SDF's hit test, so no surface is passed.  A ray that meets a plane
+and f < hit is the true SDF's hit test (but for the grazing entries above), so no surface
+is passed.  A ray that meets a plane
 lands on it (a = 0) instead of creeping up to it; a ray past every box that recedes from
 every plane steps to infinity, a miss, at once (so it needs no escape.py).  A soft shadow's
 penumbra, k f / t, needs the true f at each sample: its boxed objects are evaluated
