@@ -59,7 +59,7 @@ real sd_sphere(vec3r p, vec3r c, real r) {
 
     def along_span(self):
         """The balls of radius r + grow and r: the roots of |o + t d - c|^2 = R^2 (spans.ball_span)."""
-        from .spans import quadratic_roots
+        from .spans import near_and_meet, quadratic_roots
 
         cx, cy, cz = self.center
         r = self.radius
@@ -70,10 +70,7 @@ real sd_sphere(vec3r p, vec3r c, real r) {
             b = d[0] * wx + d[1] * wy + d[2] * wz
             w2 = wx * wx + wy * wy + wz * wz
             near = quadratic_roots(a, b, w2 - (r + grow) * (r + grow))
-            if near is None or near[1] < 0.0:
-                return None
-            solid = quadratic_roots(a, b, w2 - r * r)
-            return near[0], (solid[0] if solid is not None and solid[0] >= 0.0 else None), near[1]
+            return None if near is None else near_and_meet(near, quadratic_roots(a, b, w2 - r * r))
 
         return sphere_along
 
@@ -171,16 +168,13 @@ real sd_box(vec3r p, vec3r c, vec3r b) {
 
     def along_span(self):
         """The box grown by grow and the box itself: slabs (spans.box_span)."""
-        from .spans import box_span
+        from .spans import box_span, near_and_meet
 
         lo, hi = self.bounds()
 
         def box_along(o, d, grow):
             near = box_span(o, d, lo, hi, grow)
-            if near is None:
-                return None
-            solid = box_span(o, d, lo, hi, 0.0)
-            return near[0], (solid[0] if solid is not None and solid[0] >= 0.0 else None), near[1]
+            return None if near is None else near_and_meet(near, box_span(o, d, lo, hi, 0.0))
 
         return box_along
 

@@ -137,6 +137,15 @@ def box_span(o: Vec3, l: Vec3, lo: Vec3, hi: Vec3, grow: float) -> tuple[float, 
     return None if enter > leave or leave < 0.0 else (enter, leave)
 
 
+def near_and_meet(near: tuple[float, float] | None, solid: tuple[float, float] | None):
+    """Node.along_span from a ray's interval within grow of a solid and its interval inside
+    it: (enter, meet, leave), meet None where the ray does not enter it at t >= 0; None where
+    it never comes within grow ahead."""
+    if near is None or near[1] < 0.0:
+        return None
+    return near[0], (solid[0] if solid is not None and solid[0] >= 0.0 else None), near[1]
+
+
 def sphere_spans(node: Node, o: Vec3, d: Vec3, obj: int) -> Spans:
     c, r = node.center, node.radius
     roots = ball_span(o, d, c, r)

@@ -31,7 +31,9 @@ from ..csg import box_distance
 from ..cull import GLSL_BOUND
 from ..engines.glsl import Generator
 from ..nodes import SDF, Node
-from ..render import Parts, make_shader, view_of
+from ..render import REFERENCE, Parts, along_pieces, make_shader, view_of
+from ..render import ray_escape as render_ray_escape
+from ..render import shadow_escape as render_shadow_escape
 from ..scene import Scene
 from ..transform import transformed
 
@@ -85,10 +87,10 @@ def reference_costs(scene: Scene, relaxed_shadows: bool = True) -> np.ndarray:
 
         return set_then_call
 
-    pieces = along.split(scene) if along.applies(scene.render) else None
+    pieces = along_pieces(scene, REFERENCE)
     slab_tests = 0 if pieces is None else len(pieces.boxes)  # along.spans: one per boxed object and ray
-    ray_escape = escape.for_rays(scene) is not None and pieces is None  # render.ray_escape
-    shadow_escape = escape.plan(scene) is not None and (pieces is None or scene.render.shadows == "soft")
+    ray_escape = render_ray_escape(scene) is not None
+    shadow_escape = render_shadow_escape(scene) is not None
 
     def escaped(march):
         if not ray_escape and not slab_tests:
