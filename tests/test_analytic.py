@@ -11,18 +11,22 @@ from registry import registry_nodes
 from raymarch_core.checks.analytic import NoGroundTruth, first_hit, real_roots, spans_of
 from raymarch_core.compile import compile_distance
 from raymarch_core.csg import Union
+from raymarch_core.cull import placed_box
 from raymarch_core.scene import Scene, loads_scene
 from raymarch_core.sdf import Plane, Sphere
 from raymarch_core.vec import normalize
 
 CAMERA = loads_scene('format = 1\n[camera]\nposition = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n').camera
-rng = random.Random(7)
 
 
-def rays(n=300):
+def rays(box, n=300, seed=7):
+    """n rays from in front, each aimed at a point of ``box`` (the node's own, so that a small
+    example is met as often as a large one); the same rays whichever test ran before."""
+    rng = random.Random(seed)
+    (lx, ly, lz), (hx, hy, hz) = box
     for _ in range(n):
         o = (rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(3, 6))
-        target = (rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5))
+        target = (rng.uniform(lx, hx), rng.uniform(ly, hy), rng.uniform(lz, hz))
         yield o, normalize(tuple(target[k] - o[k] for k in range(3)))
 
 
@@ -52,7 +56,7 @@ def test_exact_hits_lie_on_the_surface_and_nothing_is_nearer(node):
     f = compile_distance(node)
     scene = Scene(CAMERA, objects=(node,))
     hits = 0
-    for o, d in rays():
+    for o, d in rays(placed_box(node)[0]):
         hit = first_hit(scene, o, d)
         t = 0.0
         for _ in range(20000):  # a plain sphere trace, as a cross-check
