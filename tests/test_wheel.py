@@ -38,10 +38,19 @@ def site_files(venv_dir: Path) -> set[str]:
             if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".pyc"}
 
 
+# What a build of the checkout must not see: what .gitignore lists (venvs, build outputs, caches).
+NOT_SOURCE = shutil.ignore_patterns(".git", ".venv*", "build", "dist", "out", "*.egg-info", "__pycache__",
+                                    ".pytest_cache", ".hypothesis", ".ruff_cache", "wheels")
+
+
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory) -> Path:
+    """The wheel, built from a copy of the checkout: setuptools builds in the source tree's
+    build/, and two pytest-xdist workers may each run this module's fixture at once."""
+    source = tmp_path_factory.mktemp("source") / "checkout"
+    shutil.copytree(ROOT, source, ignore=NOT_SOURCE)
     out = tmp_path_factory.mktemp("wheel")
-    built = run([sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps", "-q", "-w", str(out)], cwd=out)
+    built = run([sys.executable, "-m", "pip", "wheel", str(source), "--no-deps", "-q", "-w", str(out)], cwd=out)
     if built.returncode != 0 and "network" in (built.stderr + built.stdout).lower():  # pragma: no cover
         pytest.skip(f"pip could not fetch the build backend: {built.stderr[-300:]}")
     assert built.returncode == 0, built.stderr
