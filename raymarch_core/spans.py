@@ -119,8 +119,8 @@ def quadratic_roots(a: float, b: float, cc: float) -> tuple[float, float] | None
 def box_span(o: Vec3, l: Vec3, lo: Vec3, hi: Vec3, grow: float) -> tuple[float, float] | None:
     """(enter, leave): where the ray o + t l enters and leaves the box [lo, hi] grown by
     ``grow`` on every side (slabs: the latest entry and the earliest exit over the three
-    axes); None when it never meets the box at t >= 0.  Written out axis by axis: this runs
-    once per ray and boxed object (along.py)."""
+    axes); None when it never meets the box at t >= 0.  It runs once per ray and boxed
+    object (along.py)."""
     enter, leave = -1e30, 1e30
     for oa, la, low, high in ((o[0], l[0], lo[0], hi[0]), (o[1], l[1], lo[1], hi[1]), (o[2], l[2], lo[2], hi[2])):
         if la == 0.0:

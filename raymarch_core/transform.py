@@ -118,15 +118,17 @@ def glsl_local(node: Node, lit) -> tuple[str, str, str]:
     t = lit.vec(node.translate)
     if node.scale == 1.0 and node.rotate == (0.0, 0.0, 0.0):
         return f"    vec3r q = p - {t};\n", "q", ""
+    prelude = f"    vec3r x = p - {t};\n    vec3r q = {glsl_turned(node, 'x', lit)};\n"
+    return prelude, "q", lit.num(node.scale)
+
+
+def glsl_turned(node: Node, v: str, lit) -> str:
+    """R^T v / s, the GLSL vector ``v`` turned and scaled into the node's frame."""
     (a, b, c), (d, e, f), (g, h, i) = rotation_matrix(*node.rotate)
     n, inv = lit.num, lit.num(1.0 / node.scale)
-    prelude = (
-        f"    vec3r x = p - {t};\n"
-        f"    vec3r q = vec3r(({n(a)} * x.x + {n(d)} * x.y + {n(g)} * x.z) * {inv},\n"
-        f"                    ({n(b)} * x.x + {n(e)} * x.y + {n(h)} * x.z) * {inv},\n"
-        f"                    ({n(c)} * x.x + {n(f)} * x.y + {n(i)} * x.z) * {inv});\n"
-    )
-    return prelude, "q", lit.num(node.scale)
+    return (f"vec3r(({n(a)} * {v}.x + {n(d)} * {v}.y + {n(g)} * {v}.z) * {inv}, "
+            f"({n(b)} * {v}.x + {n(e)} * {v}.y + {n(h)} * {v}.z) * {inv}, "
+            f"({n(c)} * {v}.x + {n(f)} * {v}.y + {n(i)} * {v}.z) * {inv})")
 
 
 def local_ray(node: Node, o: Vec3, d: Vec3) -> tuple[Vec3, Vec3]:
@@ -143,7 +145,8 @@ def local_ray(node: Node, o: Vec3, d: Vec3) -> tuple[Vec3, Vec3]:
 
 def placed_along_span(node: Node) -> Callable:
     """Node.along_span of a world ray: the ray moved into the node's frame as local_ray moves
-    it (t is unchanged), and ``grow`` with it."""
+    it (t is unchanged), and ``grow`` with it; local_ray inlined, as this runs once per ray
+    and object."""
     along = node.along_span()
     if not node.has_transform:
         return along
@@ -168,16 +171,8 @@ def glsl_local_ray(node: Node, o: str, d: str, lit) -> tuple[str, str, str, str]
     t = lit.vec(node.translate)
     if node.scale == 1.0 and node.rotate == (0.0, 0.0, 0.0):
         return f"        vec3r local_o = {o} - {t};\n", "local_o", d, ""
-    (a, b, c), (e, f, g), (h, i, j) = rotation_matrix(*node.rotate)
-    n, inv = lit.num, lit.num(1.0 / node.scale)
-
-    def turned(v: str) -> str:
-        return (f"vec3r(({n(a)} * {v}.x + {n(e)} * {v}.y + {n(h)} * {v}.z) * {inv}, "
-                f"({n(b)} * {v}.x + {n(f)} * {v}.y + {n(i)} * {v}.z) * {inv}, "
-                f"({n(c)} * {v}.x + {n(g)} * {v}.y + {n(j)} * {v}.z) * {inv})")
-
-    return (f"        vec3r moved_o = {o} - {t};\n        vec3r local_o = {turned('moved_o')};\n"
-            f"        vec3r local_d = {turned(d)};\n", "local_o", "local_d", inv)
+    return (f"        vec3r moved_o = {o} - {t};\n        vec3r local_o = {glsl_turned(node, 'moved_o', lit)};\n"
+            f"        vec3r local_d = {glsl_turned(node, d, lit)};\n", "local_o", "local_d", lit.num(1.0 / node.scale))
 
 
 def world_normal(node: Node, n: Vec3 | None) -> Vec3 | None:
