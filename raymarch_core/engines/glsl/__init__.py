@@ -231,8 +231,7 @@ class Generator:
     def main(self, lit_colour: str) -> str:
         hit, miss = self.hit_and_miss(lit_colour)
         escapes = escape.for_rays(self.scene) is not None and self.scene.render.shading != "steps"
-        primary = self.when_along(reach("PRIMARY_REACH", False), reach("PRIMARY_REACH", escapes))
-        return primary + MAIN.replace("MISS_COLOUR", miss).replace("HIT_COLOUR", hit)
+        return self.ray_reach("PRIMARY_REACH", escapes) + MAIN.replace("MISS_COLOUR", miss).replace("HIT_COLOUR", hit)
 
     # --- materials and lights as constants -----------------------------------------
     def material_constants(self) -> str:
@@ -312,8 +311,12 @@ class Generator:
     def mirrors(self) -> str:
         """The mirror loop, its bounce rays marched as far as BOUNCE_REACH (escape.for_rays, where
         they do not step along the boxes and planes)."""
-        escapes = escape.for_rays(self.scene) is not None
-        return self.when_along(reach("BOUNCE_REACH", False), reach("BOUNCE_REACH", escapes)) + MIRRORS
+        return self.ray_reach("BOUNCE_REACH", escape.for_rays(self.scene) is not None) + MIRRORS
+
+    def ray_reach(self, name: str, escapes: bool) -> str:
+        """reach's #define, without the escape where the rays step along the boxes and planes
+        (render.ray_escape: along.py ends them there already)."""
+        return self.when_along(reach(name, False), reach(name, escapes))
 
     def camera(self) -> str:
         """The pixel rule; with anti-aliasing, the sub-pixel offset u_jitter (camera.sub_pixels)

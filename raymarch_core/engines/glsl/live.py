@@ -206,9 +206,8 @@ class LiveGenerator(Generator):
             hits.append(f"#{'if' if k == 0 else 'elif'} defined(SHADING_{shading.upper()})\n{body}")
         steps = "        vec3r miss = " + HIT_COLOURS["steps"] + ";\n"
         background = "        vec3r miss = u_background;\n"
-        escapes = escape.for_rays(self.scene) is not None
-        primary = guard("defined(SHADING_STEPS)", reach("PRIMARY_REACH", False),
-                        self.when_along(reach("PRIMARY_REACH", False), reach("PRIMARY_REACH", escapes)))
+        escapes = self.ray_reach("PRIMARY_REACH", escape.for_rays(self.scene) is not None)
+        primary = guard("defined(SHADING_STEPS)", reach("PRIMARY_REACH", False), escapes)
         text = primary + MAIN.replace("    vec3r colour = HIT_COLOUR;\n", "".join(hits) + "#endif\n")
         return text.replace("        vec3r miss = MISS_COLOUR;\n", guard("defined(SHADING_STEPS)", steps, background))
 
